@@ -1,0 +1,10 @@
+# Google Benchmark programs: they print figures; they are not tests and ctest does not run them.
+file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(src IN LISTS BENCH_SOURCES)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE shakelab_engine benchmark::benchmark)
+  if(name MATCHES "^bench_server")
+    target_link_libraries(${name} PRIVATE shakelab_server)
+  endif()
+endforeach()
