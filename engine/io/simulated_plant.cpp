@@ -1,0 +1,96 @@
+#include "engine/io/simulated_plant.hpp"
+
+#include <algorithm>
+
+#include "engine/plant/dynamics.hpp"
+
+namespace shakelab::io {
+
+SimulatedPlant::SimulatedPlant(const plant::PlantParams& params, NoiseSettings noise)
+    : params_(params), model_(plant::make_plant_model(params)), noise_(noise), rng_(noise.seed) {
+  reset();
+}
+
+void SimulatedPlant::reset() {
+  state_ = plant::rest_state(model_);
+  t_s_ = 0.0;
+  cycles_ = 0;
+  cmd_v_ = 0.0;
+  last_valve_input_v_ = 0.0;
+  rng_.seed(noise_.seed);
+  draw_noise();
+  update_measurements();
+}
+
+void SimulatedPlant::set_noise(NoiseSettings noise) noexcept {
+  noise_ = noise;
+  rng_.seed(noise_.seed);
+  draw_noise();
+  update_measurements();
+}
+
+void SimulatedPlant::set_true_state(const plant::PlantState& state) noexcept {
+  state_ = state;
+  update_measurements();
+}
+
+void SimulatedPlant::write(double valve_v) noexcept {
+  cmd_v_ = std::clamp(valve_v, -model_.valve_limit_v, model_.valve_limit_v);
+}
+
+void SimulatedPlant::advance() noexcept {
+  const double u = std::clamp(cmd_v_ + n_.valve, -model_.valve_limit_v, model_.valve_limit_v);
+  last_valve_input_v_ = u;
+  plant::step(model_, state_, u);
+  ++cycles_;
+  // Time from the cycle count, so it does not drift by rounding over long runs.
+  t_s_ = static_cast<double>(cycles_) * model_.dt_s;
+  draw_noise();
+  update_measurements();
+}
+
+void SimulatedPlant::draw_noise() noexcept {
+  if (!noise_.enabled) {
+    n_ = Noise{};
+    return;
+  }
+  const auto& g = params_.sensors;
+  const double rms = g.noise_rms_v;
+  n_.x = rms * g.displacement_gain_m_v * rng_.normal();
+  n_.a = rms * g.accel_gain_m_s2_v * rng_.normal();
+  n_.spool = rms * g.spool_gain_m_v * rng_.normal();
+  n_.p1 = rms * g.pressure_gain_pa_v * rng_.normal();
+  n_.p2 = rms * g.pressure_gain_pa_v * rng_.normal();
+  n_.ps = rms * g.pressure_gain_pa_v * rng_.normal();
+  n_.pr = rms * g.pressure_gain_pa_v * rng_.normal();
+  n_.valve = rms * g.valve_gain_v_v * rng_.normal();
+  n_.force = g.force_gain_n_v > 0.0 ? rms * g.force_gain_n_v * rng_.normal() : 0.0;
+}
+
+void SimulatedPlant::update_measurements() noexcept {
+  double acc[plant::kMaxDof];
+  plant::accelerations(model_, state_, acc);
+  true_accel_m_s2_ = acc[0];
+  const double v = state_.v_m_s[0];
+  Measurements m;
+  m.t_s = t_s_;
+  m.x_m = state_.x_m[0] + n_.x;
+  m.a_m_s2 = acc[0] + n_.a;
+  m.spool_m = state_.spool_m + n_.spool;
+  m.p1_pa = state_.p1_pa + n_.p1;
+  m.p2_pa = state_.p2_pa + n_.p2;
+  m.ps_pa = model_.supply_pa + n_.ps;
+  m.pr_pa = model_.return_pa + n_.pr;
+  const double mp = model_.rod_mass_kg;
+  const double aw = model_.area_m2;
+  const double cp = model_.rod_damping_ns_m;
+  if (params_.sensors.force_gain_n_v > 0.0) {
+    m.load_cell_n = mp * acc[0] - (state_.p1_pa - state_.p2_pa) * aw + cp * v + n_.force;  // Eq 22
+  } else {
+    m.load_cell_n = mp * m.a_m_s2 - (m.p1_pa - m.p2_pa) * aw + cp * v;  // Eq 22, measured inputs
+  }
+  m.valve_cmd_v = cmd_v_;
+  meas_ = m;
+}
+
+}  // namespace shakelab::io
