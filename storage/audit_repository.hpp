@@ -1,0 +1,44 @@
+#pragma once
+/// @file
+/// The audit log: who did what, when, with what outcome. Append-only. Not RT-safe.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "storage/database.hpp"
+#include "storage/records.hpp"
+
+namespace shakelab::storage {
+
+struct AuditEntry {
+  std::int64_t id = 0;  ///< assigned by append(); ignored on input
+  std::string at;       ///< RFC 3339
+  std::string actor;    ///< token name, or "anonymous"
+  std::string role;     ///< viewer | operator | engineer | "" (unauthenticated)
+  std::string action;   ///< e.g. "POST /api/v1/runs"
+  std::string target;   ///< e.g. "runs/12"
+  int outcome = 0;      ///< HTTP status code returned
+  std::string detail;
+};
+
+struct AuditFilter {
+  std::optional<std::string> actor;
+};
+
+class AuditRepository {
+ public:
+  explicit AuditRepository(Database& db) : db_(db) {}
+
+  /// Returns the new entry's id.
+  std::int64_t append(const AuditEntry& entry);
+  /// Newest first.
+  std::vector<AuditEntry> list(const Page& page, const AuditFilter& filter = {});
+  std::int64_t count(const AuditFilter& filter = {});
+
+ private:
+  Database& db_;
+};
+
+}  // namespace shakelab::storage

@@ -1,0 +1,105 @@
+#pragma once
+/// @file
+/// Runs of a spec: status, metrics (JSON) and the archived time histories (float64 BLOBs, one
+/// row per signal). A run's result and all its signals are committed in one transaction.
+/// Not RT-safe: the server writes here from its job thread after the loop has finished.
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "storage/database.hpp"
+#include "storage/records.hpp"
+
+namespace shakelab::storage {
+
+struct NewRun {
+  std::int64_t spec_id = 0;
+  std::optional<std::int64_t> identification_id;  ///< none for open_loop
+  double level_db = 0.0;
+  std::string request;  ///< the run request body (JSON)
+  std::string created_at;
+  std::string created_by;
+};
+
+struct RunRecord {
+  std::int64_t id = 0;
+  std::int64_t spec_id = 0;
+  std::optional<std::int64_t> identification_id;
+  RunStatus status = RunStatus::kQueued;
+  double level_db = 0.0;
+  std::string request;
+  std::string created_at;
+  std::optional<std::string> started_at;
+  std::optional<std::string> finished_at;
+  std::string created_by;
+  std::optional<std::string> metrics;  ///< JSON
+  std::optional<std::string> abort_reason;
+  std::optional<std::string> abort_detail;
+  std::optional<double> abort_time_s;  ///< run time of the abort [s]
+  std::optional<std::string> error;    ///< failure message or interruption reason
+};
+
+/// One archived time history: samples at constant step dt_s [s] from t = 0.
+struct Signal {
+  std::string name;  ///< aref, a, err, x, dp, ysp, u, ...
+  double dt_s = 0.0;
+  std::vector<double> samples;
+};
+
+/// A signal's metadata without its samples.
+struct SignalInfo {
+  std::string name;
+  double dt_s = 0.0;
+  std::int64_t samples = 0;
+};
+
+/// The outcome passed to finish(). status must be completed, aborted or failed.
+struct RunResult {
+  RunStatus status = RunStatus::kCompleted;
+  std::string finished_at;
+  std::optional<std::string> metrics;
+  std::optional<std::string> abort_reason;
+  std::optional<std::string> abort_detail;
+  std::optional<double> abort_time_s;
+  std::optional<std::string> error;
+};
+
+struct RunFilter {
+  std::optional<std::int64_t> spec_id;
+  std::optional<RunStatus> status;
+};
+
+class RunRepository {
+ public:
+  explicit RunRepository(Database& db) : db_(db) {}
+
+  /// A new run, status queued. NotFound for a missing spec or identification.
+  std::int64_t insert(const NewRun& run);
+  /// queued -> running. NotFound / Conflict.
+  void mark_running(std::int64_t id, const std::string& started_at);
+  /// queued|running -> result.status, with metrics, abort fields and all `signals`, in ONE
+  /// transaction: on any failure (e.g. ConstraintError for a signal name given twice) nothing
+  /// of the result is written and the run keeps its previous status. NotFound / Conflict;
+  /// std::invalid_argument for a non-terminal status, an empty name or dt_s not finite > 0.
+  void finish(std::int64_t id, const RunResult& result, std::span<const Signal> signals);
+
+  std::optional<RunRecord> get(std::int64_t id);
+  /// Newest first, filtered.
+  std::vector<RunRecord> list(const RunFilter& filter, const Page& page);
+  std::int64_t count(const RunFilter& filter = {});
+
+  /// The named signals in the order asked (all, by name, when `names` is empty); names not
+  /// stored are left out.
+  std::vector<Signal> get_signals(std::int64_t id, std::span<const std::string> names = {});
+  /// Names, steps and lengths of the stored signals, by name.
+  std::vector<SignalInfo> signal_info(std::int64_t id);
+
+ private:
+  RunStatus status_of(std::int64_t id);  // NotFound when missing
+  Database& db_;
+};
+
+}  // namespace shakelab::storage
