@@ -1,0 +1,70 @@
+#include "engine/control/fl_tvc_controller.hpp"
+
+#include <algorithm>
+#include <sstream>
+#include <stdexcept>
+
+#include "engine/control/tvc.hpp"
+
+namespace shakelab::control {
+
+FlTvcOptions FlTvcOptions::from_config(const ControllerConfig& cfg, double dt_s) {
+  if (cfg.kind != ControllerKind::kFlTvc && cfg.kind != ControllerKind::kFl) {
+    std::ostringstream os;
+    os << "FlTvcController serves kinds fl_tvc and fl only; got kind "
+       << static_cast<int>(cfg.kind);
+    throw std::invalid_argument(os.str());
+  }
+  FlTvcOptions o;
+  o.dt_s = dt_s;
+  o.tvc_enabled = cfg.kind == ControllerKind::kFlTvc;
+  o.gains = cfg.tvc;
+  o.velocity_crossover_hz = cfg.velocity_crossover_hz;
+  return o;
+}
+
+FlTvcController::FlTvcController(const FlParams& params, const FlTvcOptions& options)
+    : params_(params),
+      options_(options),
+      bdf4_(options.dt_s),
+      velocity_(options.dt_s, options.velocity_crossover_hz) {
+  // Validate through the same checks an identification goes through.
+  sysid::HydraulicEstimate est;
+  est.area_m2 = params.area_m2;
+  est.bulk_modulus_pa = params.bulk_modulus_pa;
+  est.flow_gain = params.flow_gain;
+  est.spool_gain_m_v = params.spool_gain_m_v;
+  est.spool_time_constant_s = params.spool_time_constant_s;
+  (void)FlParams::from_estimate(est, params.chamber_volume_m3, params.supply_pressure_pa,
+                                params.return_pressure_pa, params.valve_limit_v);
+  reset();
+}
+
+void FlTvcController::reset() noexcept {
+  bdf4_.reset(0.0);
+  velocity_.reset();
+  y_prev_m_ = 0.0;
+  last_ = Diagnostics{};
+}
+
+void FlTvcController::set_tvc_gains(double kd, double kv, double ka) noexcept {
+  options_.gains = TvcGains{kd, kv, ka};
+}
+
+double FlTvcController::update(const io::Measurements& m, const Setpoint& sp) noexcept {
+  const double v_hat = velocity_.update(m.x_m, m.a_m_s2);
+  const bool positive =
+      options_.branch == BranchSource::kMeasuredSpool ? m.spool_m >= 0.0 : y_prev_m_ >= 0.0;
+  const FlTerms terms = fl_terms(params_, positive, m.x_m, v_hat, m.p1_pa, m.p2_pa);
+  const double y_des = fl_spool_demand(params_, terms, sp.dp_des_n_s);  // Eq 19
+  const double dy_des = bdf4_.update(y_des);                            // Eq 21
+  const double u_fl = spool_inversion_voltage(params_, y_des, dy_des);  // Eq 20
+  const double u_tvc = options_.tvc_enabled ? tvc_voltage(options_.gains, sp.d_ref_m, sp.v_ref_m_s,
+                                                          sp.a_ref_m_s2, m.x_m, v_hat, m.a_m_s2)
+                                            : 0.0;  // Eq 24
+  y_prev_m_ = y_des;
+  last_ = Diagnostics{y_des, dy_des, u_fl, u_tvc, v_hat, positive};
+  return std::clamp(u_fl + u_tvc, -params_.valve_limit_v, params_.valve_limit_v);
+}
+
+}  // namespace shakelab::control

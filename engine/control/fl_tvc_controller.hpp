@@ -1,0 +1,80 @@
+#pragma once
+/// @file The paper's controller (Sections 3.1, 3.4): feedback linearization driven by the
+/// desired pressure-force derivative, spool-dynamics inversion, and the parallel TVC.
+/// ControllerKind::kFlTvc and kFl are this class with the TVC on or off.
+#include "engine/control/bdf4.hpp"
+#include "engine/control/complementary_filter.hpp"
+#include "engine/control/controller_config.hpp"
+#include "engine/control/cycle_controller.hpp"
+#include "engine/control/feedback_linearization.hpp"
+
+namespace shakelab::control {
+
+/// Which spool position decides the Eq 19 branch.
+enum class BranchSource {
+  /// The previous cycle's y_des (default). Noise-free and deterministic; the spool tracks it
+  /// within a fraction of a step through Eq 20, so the sign agrees with the real spool except
+  /// within a step of a zero crossing, where F1+ and F1- differ least (small load pressure) —
+  /// the measured spool (noise 5e-7 m rms) would chatter between branches there instead.
+  kPreviousDemand,
+  /// The measured spool position of this cycle (the paper's "spool position at the previous
+  /// iteration" read literally from the sensor).
+  kMeasuredSpool,
+};
+
+struct FlTvcOptions {
+  double dt_s = 1e-4;
+  bool tvc_enabled = true;  ///< false: ControllerKind::kFl
+  TvcGains gains;           ///< Eq 24, SI
+  double velocity_crossover_hz = 2.0;
+  BranchSource branch = BranchSource::kPreviousDemand;
+
+  /// kFlTvc -> TVC on, kFl -> off; anything else throws std::invalid_argument.
+  static FlTvcOptions from_config(const ControllerConfig& cfg, double dt_s);
+};
+
+/// Per cycle (all noexcept, allocation-free):
+///   v_hat = complementary filter (x_meas, a_meas)
+///   y_des = Eq 19 with measured x, P1, P2, the estimate v_hat and the setpoint's dp_des
+///   u_FL  = Eq 20 with Eq 21 (BDF4) for dy_des/dt, clamped to +/- the valve limit
+///   u     = u_FL + u_TVC (Eq 24, if enabled), clamped to +/- the valve limit.
+class FlTvcController final : public CycleController {
+ public:
+  /// What the last update() computed, for recording and tests.
+  struct Diagnostics {
+    double y_des_m = 0.0;
+    double dy_des_m_s = 0.0;
+    double u_fl_v = 0.0;
+    double u_tvc_v = 0.0;
+    double v_hat_m_s = 0.0;
+    bool positive_branch = true;
+  };
+
+  FlTvcController(const FlParams& params, const FlTvcOptions& options);
+  void reset() noexcept override;
+  [[nodiscard]] double update(const io::Measurements& m, const Setpoint& sp) noexcept override;
+  void set_tvc_gains(double kd, double kv, double ka) noexcept override;
+  [[nodiscard]] const Diagnostics& last() const noexcept { return last_; }
+  [[nodiscard]] const FlParams& params() const noexcept { return params_; }
+  [[nodiscard]] const FlTvcOptions& options() const noexcept { return options_; }
+
+ private:
+  FlParams params_;
+  FlTvcOptions options_;
+  Bdf4Differentiator bdf4_;
+  ComplementaryVelocityFilter velocity_;
+  double y_prev_m_ = 0.0;
+  Diagnostics last_;
+};
+
+/// u = sp.u_ff_v: the classical method's drive, open-loop records and identification
+/// excitation all reach the valve this way. RT-safe.
+class FeedForwardController final : public CycleController {
+ public:
+  void reset() noexcept override {}
+  [[nodiscard]] double update(const io::Measurements& /*m*/, const Setpoint& sp) noexcept override {
+    return sp.u_ff_v;
+  }
+};
+
+}  // namespace shakelab::control
