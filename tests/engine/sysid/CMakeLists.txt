@@ -1,0 +1,5 @@
+file(GLOB SYSID_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src IN LISTS SYSID_TESTS)
+  get_filename_component(name ${src} NAME_WE)
+  shakelab_gtest(sysid_${name} SOURCES ${src} LIBS shakelab_engine LABELS engine sysid)
+endforeach()
