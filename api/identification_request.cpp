@@ -1,0 +1,118 @@
+#include "api/identification_request.hpp"
+
+#include "api/json_body.hpp"
+#include "api/problem.hpp"
+
+namespace shakelab::api {
+namespace {
+using nlohmann::json;
+[[noreturn]] void fail(const std::string& field, const std::string& message) {
+  throw validation(field, message);
+}
+}  // namespace
+
+const char* to_string(sysid::Estimator estimator) {
+  switch (estimator) {
+    case sysid::Estimator::kH1:
+      return "h1";
+    case sysid::Estimator::kH2:
+      return "h2";
+    case sysid::Estimator::kHv:
+      return "hv";
+  }
+  return "?";
+}
+
+SimulationOptions parse_simulation(const json& body, const std::string& p) {
+  SimulationOptions sim;
+  if (absent(body, p)) return sim;
+  expect_object(body, p);
+  reject_unknown_keys(body, p, {"noise", "seed"});
+  sim.noise = value_or<bool>(body, p + "/noise", false);
+  sim.seed = value_or<std::uint64_t>(body, p + "/seed", 1);
+  return sim;
+}
+
+json to_json(const SimulationOptions& s) { return {{"noise", s.noise}, {"seed", s.seed}}; }
+
+IdentificationRequest parse_identification_request(const json& body,
+                                                   const sysid::IdentificationSettings& defaults,
+                                                   const IdentificationLimits& limits) {
+  if (!body.is_null() && !body.is_object()) {
+    throw validation("/", "the identification request must be a JSON object");
+  }
+  reject_unknown_keys(body, "",
+                      {"blocks", "block_duration_s", "band_hz", "amplitude_v", "estimator",
+                       "duty_cycle", "coherence_floor", "seed", "simulation"});
+  IdentificationRequest req;
+  auto& s = req.settings;
+  s = defaults;
+  s.blocks = value_or<int>(body, "/blocks", s.blocks);
+  if (s.blocks < 1 || s.blocks > limits.max_blocks) {
+    fail("/blocks", "/blocks = " + std::to_string(s.blocks) + " must be in 1.." +
+                        std::to_string(limits.max_blocks));
+  }
+  s.block_duration_s = value_or<double>(body, "/block_duration_s", s.block_duration_s);
+  if (!(s.block_duration_s > 0.0) || s.block_duration_s > limits.max_block_duration_s) {
+    fail("/block_duration_s", "/block_duration_s = " + fmt_num(s.block_duration_s) +
+                                  " s must be in (0, " + fmt_num(limits.max_block_duration_s) +
+                                  "]");
+  }
+  if (auto band = optional<std::vector<double>>(body, "/band_hz")) {
+    if (band->size() != 2) {
+      fail("/band_hz", "/band_hz: expected [low, high] in Hz, got " + std::to_string(band->size()) +
+                           " numbers");
+    }
+    s.band_lo_hz = (*band)[0];
+    s.band_hi_hz = (*band)[1];
+  }
+  const double nyquist = 0.5 / limits.dt_s;
+  const double band[2] = {s.band_lo_hz, s.band_hi_hz};
+  for (int i = 0; i < 2; ++i) {
+    const std::string p = "/band_hz/" + std::to_string(i);
+    if (!(band[i] > 0.0) || !(band[i] < nyquist)) {
+      fail(p, p + " = " + fmt_num(band[i]) + " Hz must be in (0, " + fmt_num(nyquist) +
+                  ") (the Nyquist frequency)");
+    }
+  }
+  if (!(s.band_hi_hz > s.band_lo_hz)) {
+    fail("/band_hz/1", "/band_hz = [" + fmt_num(s.band_lo_hz) + ", " + fmt_num(s.band_hi_hz) +
+                           "] Hz: the band must be increasing");
+  }
+  s.amplitude_v = value_or<double>(body, "/amplitude_v", s.amplitude_v);
+  if (!(s.amplitude_v > 0.0) || s.amplitude_v > limits.max_amplitude_v) {
+    fail("/amplitude_v", "/amplitude_v = " + fmt_num(s.amplitude_v) + " V must be in (0, " +
+                             fmt_num(limits.max_amplitude_v) + "]");
+  }
+  const std::string est = one_of(body, "/estimator", {"h1", "h2", "hv"}, to_string(s.estimator));
+  s.estimator = est == "h1" ? sysid::Estimator::kH1
+                            : (est == "h2" ? sysid::Estimator::kH2 : sysid::Estimator::kHv);
+  s.duty_cycle = value_or<double>(body, "/duty_cycle", s.duty_cycle);
+  if (!(s.duty_cycle > 0.0) || s.duty_cycle > 1.0) {
+    fail("/duty_cycle", "/duty_cycle = " + fmt_num(s.duty_cycle) + " must be in (0, 1]");
+  }
+  s.coherence_floor = value_or<double>(body, "/coherence_floor", s.coherence_floor);
+  if (!(s.coherence_floor >= 0.0) || !(s.coherence_floor < 1.0)) {
+    fail("/coherence_floor",
+         "/coherence_floor = " + fmt_num(s.coherence_floor) + " must be in [0, 1)");
+  }
+  s.seed = value_or<std::uint64_t>(body, "/seed", s.seed);
+  req.simulation_given = !absent(body, "/simulation");
+  req.simulation = parse_simulation(body, "/simulation");
+  return req;
+}
+
+json to_json(const IdentificationRequest& r) {
+  const auto& s = r.settings;
+  return {{"blocks", s.blocks},
+          {"block_duration_s", s.block_duration_s},
+          {"band_hz", {s.band_lo_hz, s.band_hi_hz}},
+          {"amplitude_v", s.amplitude_v},
+          {"estimator", to_string(s.estimator)},
+          {"duty_cycle", s.duty_cycle},
+          {"coherence_floor", s.coherence_floor},
+          {"seed", s.seed},
+          {"simulation", to_json(r.simulation)}};
+}
+
+}  // namespace shakelab::api

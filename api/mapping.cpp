@@ -1,0 +1,400 @@
+#include "api/mapping.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "api/json_body.hpp"
+#include "api/problem.hpp"
+#include "api/spec.hpp"
+
+namespace shakelab::api {
+namespace {
+
+using nlohmann::json;
+
+/// Full spool stroke of the paper's valve (10 V * 1.8e-4 m/V): Table 2 normalises by it.
+constexpr double kFullSpoolStroke_m = 1.8e-3;
+
+template <class T>
+json opt(const std::optional<T>& v) {
+  return v ? json(*v) : json(nullptr);
+}
+
+bool parse_int(std::string_view text, std::int64_t& out) {
+  auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
+  return ec == std::errc() && p == text.data() + text.size();
+}
+
+std::vector<std::string> split_csv(std::string_view s) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start <= s.size()) {
+    std::size_t end = s.find(',', start);
+    if (end == std::string_view::npos) end = s.size();
+    out.emplace_back(s.substr(start, end - start));
+    start = end + 1;
+  }
+  return out;
+}
+
+const std::vector<double>* lookup(const SignalSet& set, const std::string& name) {
+  for (const auto& [n, v] : set.signals) {
+    if (n == name) return &v;
+  }
+  return nullptr;
+}
+
+std::size_t checked_length(const SignalSet& set, const std::vector<std::string>& names,
+                           int decimate) {
+  if (decimate < 1) {
+    throw std::invalid_argument("decimate = " + std::to_string(decimate) + " must be >= 1");
+  }
+  std::optional<std::size_t> n;
+  for (const auto& [name, v] : set.signals) {
+    if (n && *n != v.size()) {
+      throw std::invalid_argument("signal '" + name + "' has " + std::to_string(v.size()) +
+                                  " samples, others " + std::to_string(*n));
+    }
+    n = v.size();
+  }
+  for (const auto& name : names) {
+    if (name != "t" && lookup(set, name) == nullptr) {
+      throw std::invalid_argument("signal '" + name + "' is not in the set");
+    }
+  }
+  return n.value_or(0);
+}
+
+json complex_json(const std::vector<std::complex<double>>& v, int decimate) {
+  json re = json::array();
+  json im = json::array();
+  for (std::size_t i = 0; i < v.size(); i += static_cast<std::size_t>(decimate)) {
+    re.push_back(v[i].real());
+    im.push_back(v[i].imag());
+  }
+  return {{"re", std::move(re)}, {"im", std::move(im)}};
+}
+
+json job_json(const JobRef& j) { return {{"type", j.type}, {"id", j.id}}; }
+
+}  // namespace
+
+json to_json(const std::optional<JobRef>& job) { return job ? job_json(*job) : json(nullptr); }
+
+json health_to_json(std::string_view version, std::string_view plant) {
+  return {{"status", "ok"}, {"version", version}, {"plant", plant}};
+}
+
+Pagination parse_pagination(std::string_view limit, std::string_view offset) {
+  Pagination p;
+  if (!limit.empty()) {
+    std::int64_t v = 0;
+    if (!parse_int(limit, v) || v < 1 || v > 500) {
+      throw validation("query.limit",
+                       "query.limit = '" + std::string(limit) + "' must be an integer in 1..500");
+    }
+    p.limit = static_cast<int>(v);
+  }
+  if (!offset.empty()) {
+    std::int64_t v = 0;
+    if (!parse_int(offset, v) || v < 0) {
+      throw validation("query.offset",
+                       "query.offset = '" + std::string(offset) + "' must be an integer >= 0");
+    }
+    p.offset = v;
+  }
+  return p;
+}
+
+json list_to_json(json items, std::int64_t total, const Pagination& page) {
+  return {{"items", std::move(items)},
+          {"total", total},
+          {"limit", page.limit},
+          {"offset", page.offset}};
+}
+
+std::int64_t parse_id(std::string_view text, std::string_view resource) {
+  std::int64_t v = 0;
+  if (!parse_int(text, v) || v < 1) {
+    throw not_found(std::string(resource) + " '" + std::string(text) + "' does not exist");
+  }
+  return v;
+}
+
+json to_json(const LoopFiguresView& l) {
+  return {{"cycles", l.cycles},
+          {"compute_us",
+           {{"p50", l.compute_us_p50},
+            {"p99", l.compute_us_p99},
+            {"p999", l.compute_us_p999},
+            {"max", l.compute_us_max}}},
+          {"lateness_us",
+           {{"p50", l.lateness_us_p50},
+            {"p99", l.lateness_us_p99},
+            {"p999", l.lateness_us_p999},
+            {"max", l.lateness_us_max}}},
+          {"overruns", l.overruns},
+          {"longest_overrun_burst", l.longest_overrun_burst}};
+}
+
+json to_json(const TableView& t) {
+  json j = {{"state", t.state}, {"plant", t.plant}, {"pace", t.pace}};
+  if (t.current_job) {
+    j["current_job"] = {{"type", t.current_job->job.type},
+                        {"id", t.current_job->job.id},
+                        {"progress", t.current_job->progress},
+                        {"elapsed_s", t.current_job->elapsed_s}};
+  } else {
+    j["current_job"] = nullptr;
+  }
+  j["approved_identification_id"] = opt(t.approved_identification_id);
+  j["fault"] =
+      t.fault ? json{{"reason", t.fault->reason}, {"detail", t.fault->detail}, {"at", t.fault->at}}
+              : json(nullptr);
+  j["loop"] = t.loop ? to_json(*t.loop) : json(nullptr);
+  return j;
+}
+
+json to_json(const SpecView& s, bool bulky) {
+  return {{"id", s.id},
+          {"status", "created"},
+          {"name", s.name},
+          {"created_at", s.created_at},
+          {"created_by", s.created_by},
+          {"spec", bulky ? s.spec : strip_bulky(s.spec)},
+          {"reference_summary", s.reference_summary}};
+}
+
+json to_json(const sysid::HydraulicEstimate& h) {
+  return {{"area_m2", h.area_m2},
+          {"bulk_modulus_pa", h.bulk_modulus_pa},
+          {"flow_gain_m2_s_pa05", h.flow_gain},
+          {"flow_gain_normalised", h.flow_gain * kFullSpoolStroke_m},
+          {"rod_damping_ns_m", h.rod_damping_ns_m},
+          {"rod_mass_kg", h.rod_mass_kg},
+          {"spool_gain_m_v", h.spool_gain_m_v},
+          {"spool_time_constant_s", h.spool_time_constant_s}};
+}
+
+json to_json(const IdentificationView& v) {
+  json approvals = json::array();
+  for (const auto& a : v.approvals) {
+    approvals.push_back({{"approved_by", a.approved_by},
+                         {"approved_at", a.approved_at},
+                         {"superseded_at", opt(a.superseded_at)}});
+  }
+  json quality = nullptr;
+  if (v.quality) {
+    const auto& q = *v.quality;
+    quality = {{"min_coherence_in_band", q.min_coherence_in_band},
+               {"mean_coherence_in_band", q.mean_coherence_in_band},
+               {"low_coherence_bins", q.low_coherence_bins},
+               {"band_hz", {q.band_lo_hz, q.band_hi_hz}},
+               {"condition_number", v.hydraulics ? json(v.hydraulics->condition_number) : json()},
+               {"fit_residual_rel", v.hydraulics ? json(v.hydraulics->fit_residual_rel) : json()}};
+  }
+  return {{"id", v.id},
+          {"status", v.status},
+          {"created_at", v.created_at},
+          {"started_at", opt(v.started_at)},
+          {"finished_at", opt(v.finished_at)},
+          {"created_by", v.created_by},
+          {"request", v.request},
+          {"progress", v.progress},
+          {"approved", v.approved},
+          {"approvals", std::move(approvals)},
+          {"hydraulic_parameters", v.hydraulics ? to_json(*v.hydraulics) : json(nullptr)},
+          {"quality", std::move(quality)},
+          {"error", opt(v.error)}};
+}
+
+json frf_to_json(const sysid::FrequencyResponse& f, const sysid::FrequencyResponse& voltage,
+                 int decimate) {
+  if (decimate < 1) {
+    throw std::invalid_argument("decimate = " + std::to_string(decimate) + " must be >= 1");
+  }
+  const auto step = static_cast<std::size_t>(decimate);
+  json freq = json::array();
+  for (std::size_t i = 0; i < f.freq_hz.size(); i += step) freq.push_back(f.freq_hz[i]);
+  json coh = json::array();
+  for (std::size_t i = 0; i < f.coherence.size(); i += step) coh.push_back(f.coherence[i]);
+  json j = {{"freq_hz", std::move(freq)},          {"decimate", decimate},
+            {"af", complex_json(f.af, decimate)},  {"frf", complex_json(f.frf, decimate)},
+            {"if", complex_json(f.inv, decimate)}, {"coherence", std::move(coh)}};
+  if (voltage.freq_hz.empty()) {
+    j["voltage_frf"] = nullptr;
+  } else {
+    j["voltage_frf"] = complex_json(voltage.af, decimate);
+    j["voltage_freq_hz"] = json::array();
+    for (std::size_t i = 0; i < voltage.freq_hz.size(); i += step) {
+      j["voltage_freq_hz"].push_back(voltage.freq_hz[i]);
+    }
+  }
+  j["units"] = {{"freq_hz", "Hz"},       {"af", "(m/s^2)/N"},          {"frf", "(m/s^2)/(N/s)"},
+                {"if", "(N/s)/(m/s^2)"}, {"voltage_frf", "(m/s^2)/V"}, {"complex", "re/im"}};
+  return j;
+}
+
+json to_json(const RunMetricsView& m) {
+  json bands = json::array();
+  for (const auto& b : m.band_rms_error) {
+    bands.push_back({{"band_hz", {b.band_lo_hz, b.band_hi_hz}}, {"rms_m_s2", b.rms_m_s2}});
+  }
+  return {{"accel_error_rms_m_s2", m.accel_error_rms_m_s2},
+          {"accel_error_peak_m_s2", m.accel_error_peak_m_s2},
+          {"accel_error_rms_rel", m.accel_error_rms_rel},
+          {"peak_displacement_m", m.peak_displacement_m},
+          {"peak_velocity_m_s", m.peak_velocity_m_s},
+          {"peak_accel_m_s2", m.peak_accel_m_s2},
+          {"reference_peak_accel_m_s2", m.reference_peak_accel_m_s2},
+          {"duration_s", m.duration_s},
+          {"band_rms_error_m_s2", std::move(bands)},
+          {"acceptance_passed", opt(m.acceptance_passed)}};
+}
+
+json to_json(const RunView& r) {
+  return {{"id", r.id},
+          {"status", r.status},
+          {"spec_id", r.spec_id},
+          {"identification_id", opt(r.identification_id)},
+          {"level_db", r.level_db},
+          {"created_at", r.created_at},
+          {"started_at", opt(r.started_at)},
+          {"finished_at", opt(r.finished_at)},
+          {"created_by", r.created_by},
+          {"request", r.request},
+          {"progress", r.progress},
+          {"metrics", r.metrics ? to_json(*r.metrics) : json(nullptr)},
+          {"abort_reason", opt(r.abort_reason)},
+          {"abort_detail", opt(r.abort_detail)},
+          {"abort_time_s", opt(r.abort_time_s)},
+          {"error", opt(r.error)}};
+}
+
+const std::vector<std::string>& run_signal_names() {
+  static const std::vector<std::string> kNames = {"aref", "a", "err", "x", "dp", "ysp", "u"};
+  return kNames;
+}
+
+SignalQuery parse_signal_query(std::string_view names, std::string_view decimate,
+                               std::string_view format, const std::vector<std::string>& available) {
+  SignalQuery q;
+  if (names.empty()) {
+    q.names = available;
+  } else {
+    for (auto& n : split_csv(names)) {
+      bool known = n == "t";
+      for (const auto& a : available) known = known || a == n;
+      if (!known) {
+        std::string list = "t";
+        for (const auto& a : available) list += "," + a;
+        throw validation("query.names",
+                         "query.names: unknown signal '" + n + "' (available: " + list + ")");
+      }
+      q.names.push_back(std::move(n));
+    }
+  }
+  if (!decimate.empty()) {
+    std::int64_t v = 0;
+    if (!parse_int(decimate, v) || v < 1 || v > 1'000'000) {
+      throw validation("query.decimate", "query.decimate = '" + std::string(decimate) +
+                                             "' must be an integer in 1..1000000");
+    }
+    q.decimate = static_cast<int>(v);
+  }
+  if (!format.empty() && format != "json" && format != "csv") {
+    throw validation("query.format",
+                     "query.format = '" + std::string(format) + "': expected json or csv");
+  }
+  q.csv = format == "csv";
+  return q;
+}
+
+json signals_to_json(const SignalSet& set, const std::vector<std::string>& names, int decimate) {
+  const std::size_t n = checked_length(set, names, decimate);
+  const auto step = static_cast<std::size_t>(decimate);
+  json sig = json::object();
+  for (const auto& name : names) {
+    json arr = json::array();
+    if (name == "t") {
+      for (std::size_t i = 0; i < n; i += step) arr.push_back(set.dt_s * static_cast<double>(i));
+    } else {
+      const auto& v = *lookup(set, name);
+      for (std::size_t i = 0; i < n; i += step) arr.push_back(v[i]);
+    }
+    sig[name] = std::move(arr);
+  }
+  return {{"dt_s", set.dt_s * decimate},
+          {"decimate", decimate},
+          {"samples", n == 0 ? 0 : (n - 1) / step + 1},
+          {"names", names},
+          {"signals", std::move(sig)}};
+}
+
+std::string signals_to_csv(const SignalSet& set, const std::vector<std::string>& names,
+                           int decimate) {
+  const std::size_t n = checked_length(set, names, decimate);
+  std::vector<const std::vector<double>*> cols;
+  std::vector<std::string> kept;
+  std::string out = "t_s";
+  for (const auto& name : names) {
+    if (name == "t") continue;  // the time column is always first
+    cols.push_back(lookup(set, name));
+    out += "," + name;
+  }
+  out += '\n';
+  char buf[32];
+  for (std::size_t i = 0; i < n; i += static_cast<std::size_t>(decimate)) {
+    std::snprintf(buf, sizeof buf, "%.17g", set.dt_s * static_cast<double>(i));
+    out += buf;
+    for (const auto* c : cols) {
+      std::snprintf(buf, sizeof buf, ",%.17g", (*c)[i]);
+      out += buf;
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+json telemetry_hello(double rate_hz, double frame_rate_hz) {
+  return {{"type", "hello"}, {"rate_hz", rate_hz}, {"frame_rate_hz", frame_rate_hz}};
+}
+
+json telemetry_frame(const TelemetryFrameView& f) {
+  json samples = json::object();
+  for (const auto& [name, v] : f.samples) samples[name] = v;
+  return {{"type", "frame"},
+          {"seq", f.seq},
+          {"t0_s", f.t0_s},
+          {"dt_s", f.dt_s},
+          {"job", to_json(f.job)},
+          {"dropped", f.dropped},
+          {"samples", std::move(samples)},
+          {"rms_error_m_s2", opt(f.rms_error_m_s2)},
+          {"state", f.state}};
+}
+
+json telemetry_state(std::string_view state, const std::optional<JobRef>& job) {
+  return {{"type", "state"}, {"state", state}, {"job", to_json(job)}};
+}
+
+json telemetry_event(const TelemetryEventView& e) {
+  return {{"type", "event"},         {"event", e.event},        {"job", to_json(e.job)},
+          {"reason", opt(e.reason)}, {"detail", opt(e.detail)}, {"t_s", e.t_s}};
+}
+
+double parse_telemetry_client_message(std::string_view text, double max_rate_hz) {
+  const json body = parse_body(text);
+  if (!body.is_object()) throw validation("/", "expected a JSON object {\"rate_hz\": R}");
+  reject_unknown_keys(body, "", {"rate_hz"});
+  const double r = require<double>(body, "/rate_hz");
+  if (!(r > 0.0) || r > max_rate_hz) {
+    throw validation("/rate_hz", "/rate_hz = " + fmt_num(r) + " Hz must be in (0, " +
+                                     fmt_num(max_rate_hz) + "]");
+  }
+  return r;
+}
+
+}  // namespace shakelab::api

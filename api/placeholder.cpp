@@ -1,1 +1,0 @@
-// Placeholder so the library has a source before the api module lands; delete when real sources exist.

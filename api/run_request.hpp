@@ -1,0 +1,32 @@
+#pragma once
+/// @file Body of POST /api/v1/runs (CONTRACT.md). Not real-time code.
+#include <cstdint>
+#include <optional>
+
+#include <nlohmann/json.hpp>
+
+#include "api/identification_request.hpp"
+
+namespace shakelab::api {
+
+enum class Pace { kFast, kRealtime };
+
+struct RunRequest {
+  std::int64_t spec_id = 0;
+  std::optional<std::int64_t> identification_id;  ///< absent = the approved one
+  std::optional<SimulationOptions> simulation;    ///< present -> 409 on a hardware plant
+  std::optional<Pace> pace;                       ///< absent = the server's configured pace
+};
+
+/// Parses {"spec_id": N (required, >= 1), "identification_id": M (>= 1), "simulation":
+/// {"noise","seed"}, "pace": "fast|realtime"}; 422 naming the field.
+[[nodiscard]] RunRequest parse_run_request(const nlohmann::json& body);
+
+/// Normalised request (simulation/pace/identification_id null when not given).
+[[nodiscard]] nlohmann::json to_json(const RunRequest& request);
+
+[[nodiscard]] const char* to_string(Pace pace);
+/// "fast" | "realtime" -> Pace; std::invalid_argument otherwise (config and CLI use it).
+[[nodiscard]] Pace pace_from_string(const std::string& text);
+
+}  // namespace shakelab::api

@@ -1,0 +1,470 @@
+#include "api/spec.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "api/at2.hpp"
+#include "api/json_body.hpp"
+#include "api/problem.hpp"
+
+namespace shakelab::api {
+namespace {
+
+using control::ControllerKind;
+using control::Variant;
+using nlohmann::json;
+
+[[noreturn]] void fail(const std::string& field, const std::string& message) {
+  throw validation(field, message);
+}
+
+double positive(const json& body, const std::string& p, const char* unit) {
+  const double v = require<double>(body, p);
+  if (!(v > 0.0)) fail(p, p + " = " + fmt_num(v) + " " + unit + " must be > 0");
+  return v;
+}
+
+void check_duration(const std::string& p, double duration_s, const SpecLimits& limits) {
+  if (!(duration_s > 0.0)) fail(p, p + " = " + fmt_num(duration_s) + " s must be > 0");
+  if (duration_s > limits.max_duration_s) {
+    fail(p, p + " = " + fmt_num(duration_s) + " s exceeds the longest allowed " +
+                fmt_num(limits.max_duration_s) + " s");
+  }
+}
+
+void check_below_nyquist(const std::string& p, double f_hz, const SpecLimits& limits) {
+  if (!(f_hz > 0.0)) fail(p, p + " = " + fmt_num(f_hz) + " Hz must be > 0");
+  if (f_hz >= limits.nyquist_hz()) {
+    fail(p, p + " = " + fmt_num(f_hz) + " Hz is not below the Nyquist frequency " +
+                fmt_num(limits.nyquist_hz()) + " Hz");
+  }
+}
+
+RandomReference parse_random(const json& body, const SpecLimits& limits) {
+  const std::string r = "/reference";
+  reject_unknown_keys(
+      body, r,
+      {"kind", "band_hz", "duration_s", "peak_accel_m_s2", "rms_accel_m_s2", "seed", "window"});
+  RandomReference ref;
+  const auto band = require<std::vector<double>>(body, r + "/band_hz");
+  if (band.size() != 2) {
+    fail(r + "/band_hz", r + "/band_hz: expected [low, high] in Hz, got " +
+                             std::to_string(band.size()) + " numbers");
+  }
+  check_below_nyquist(r + "/band_hz/0", band[0], limits);
+  check_below_nyquist(r + "/band_hz/1", band[1], limits);
+  if (!(band[1] > band[0])) {
+    fail(r + "/band_hz/1", r + "/band_hz = [" + fmt_num(band[0]) + ", " + fmt_num(band[1]) +
+                               "] Hz: the band must be increasing");
+  }
+  ref.band_lo_hz = band[0];
+  ref.band_hi_hz = band[1];
+  ref.duration_s = require<double>(body, r + "/duration_s");
+  check_duration(r + "/duration_s", ref.duration_s, limits);
+  const bool has_peak = !absent(body, r + "/peak_accel_m_s2");
+  const bool has_rms = !absent(body, r + "/rms_accel_m_s2");
+  if (has_peak == has_rms) {
+    fail(r + (has_peak ? "/rms_accel_m_s2" : "/peak_accel_m_s2"),
+         r + ": give exactly one of peak_accel_m_s2 and rms_accel_m_s2" +
+             (has_peak ? " (both given)" : " (neither given)"));
+  }
+  if (has_peak) ref.peak_accel_m_s2 = positive(body, r + "/peak_accel_m_s2", "m/s^2");
+  if (has_rms) ref.rms_accel_m_s2 = positive(body, r + "/rms_accel_m_s2", "m/s^2");
+  ref.seed = value_or<std::uint64_t>(body, r + "/seed", 1);
+  const std::string w = one_of(body, r + "/window", {"hann", "tukey", "none"}, "hann");
+  ref.window = w == "hann" ? RandomWindow::kHann
+                           : (w == "tukey" ? RandomWindow::kTukey : RandomWindow::kNone);
+  return ref;
+}
+
+SineSweepReference parse_sweep(const json& body, const SpecLimits& limits) {
+  const std::string r = "/reference";
+  reject_unknown_keys(body, r, {"kind", "f0_hz", "f1_hz", "duration_s", "amplitude_m_s2", "sweep"});
+  SineSweepReference ref;
+  ref.f0_hz = require<double>(body, r + "/f0_hz");
+  check_below_nyquist(r + "/f0_hz", ref.f0_hz, limits);
+  ref.f1_hz = require<double>(body, r + "/f1_hz");
+  check_below_nyquist(r + "/f1_hz", ref.f1_hz, limits);
+  if (ref.f0_hz == ref.f1_hz) {
+    fail(r + "/f1_hz", r + "/f1_hz = " + fmt_num(ref.f1_hz) + " Hz must differ from f0_hz");
+  }
+  ref.duration_s = require<double>(body, r + "/duration_s");
+  check_duration(r + "/duration_s", ref.duration_s, limits);
+  ref.amplitude_m_s2 = positive(body, r + "/amplitude_m_s2", "m/s^2");
+  ref.sweep = one_of(body, r + "/sweep", {"log", "linear"}, "log") == "log" ? SweepLaw::kLog
+                                                                            : SweepLaw::kLinear;
+  return ref;
+}
+
+RecordReference parse_record(const json& body, const SpecLimits& limits) {
+  const std::string r = "/reference";
+  RecordReference ref;
+  const std::string format = one_of(body, r + "/format", {"samples", "at2"}, "samples");
+  if (format == "at2") {
+    reject_unknown_keys(body, r, {"kind", "format", "text", "scale"});
+    ref.format = RecordFormat::kAt2;
+    ref.at2_text = require<std::string>(body, r + "/text");
+    try {
+      At2Record at2 = parse_at2(ref.at2_text);
+      ref.dt_s = at2.dt_s;
+      ref.accel_m_s2 = std::move(at2.accel_m_s2);
+      ref.title = std::move(at2.title);
+    } catch (const At2Error& e) {
+      fail(r + "/text", r + "/text: not a valid PEER NGA .AT2 file: " + e.what());
+    }
+  } else {
+    reject_unknown_keys(body, r, {"kind", "format", "dt_s", "accel_m_s2", "scale"});
+    ref.format = RecordFormat::kSamples;
+    ref.dt_s = positive(body, r + "/dt_s", "s");
+    ref.accel_m_s2 = require<std::vector<double>>(body, r + "/accel_m_s2");
+    if (ref.accel_m_s2.empty()) fail(r + "/accel_m_s2", r + "/accel_m_s2 is empty");
+  }
+  check_duration(r + (format == "at2" ? "/text" : "/accel_m_s2"), ref.duration_s(), limits);
+  ref.scale = value_or<double>(body, r + "/scale", 1.0);
+  if (!(ref.scale > 0.0)) {
+    fail(r + "/scale", r + "/scale = " + fmt_num(ref.scale) + " must be > 0");
+  }
+  return ref;
+}
+
+Reference parse_reference(const json& body, const SpecLimits& limits) {
+  expect_object(body, "/reference");
+  const std::string kind = one_of(body, "/reference/kind", {"random", "sine_sweep", "record"}, "");
+  if (kind.empty()) throw_required("/reference/kind");
+  if (kind == "random") return parse_random(body, limits);
+  if (kind == "sine_sweep") return parse_sweep(body, limits);
+  return parse_record(body, limits);
+}
+
+ControllerSpec parse_controller(const json& body, const SpecLimits& limits) {
+  const std::string c = "/controller";
+  expect_object(body, c);
+  ControllerSpec out;
+  auto& cfg = out.config;
+  cfg.variant = limits.default_variant;
+  cfg.tvc = limits.default_tvc_gains;
+  cfg.velocity_crossover_hz = limits.default_velocity_crossover_hz;
+  const std::string kind =
+      one_of(body, c + "/kind", {"fl_tvc", "fl", "classical", "open_loop"}, "");
+  if (kind.empty()) throw_required(c + "/kind");
+  auto parse_variant = [&] {
+    const std::string v =
+        one_of(body, c + "/variant", {"paper", "improved"}, to_string(limits.default_variant));
+    cfg.variant = v == "paper" ? Variant::kPaper : Variant::kImproved;
+  };
+  if (kind == "fl_tvc") {
+    reject_unknown_keys(body, c, {"kind", "variant", "tvc_gains", "velocity_crossover_hz"});
+    cfg.kind = ControllerKind::kFlTvc;
+    parse_variant();
+    reject_unknown_keys(body, c + "/tvc_gains", {"kd", "kv", "ka"});
+    const std::pair<const char*, double*> gains[] = {
+        {"kd", &cfg.tvc.kd}, {"kv", &cfg.tvc.kv}, {"ka", &cfg.tvc.ka}};
+    for (auto [key, dst] : gains) {
+      const std::string p = c + "/tvc_gains/" + key;
+      *dst = value_or<double>(body, p, *dst);
+      if (*dst < 0.0) fail(p, p + " = " + fmt_num(*dst) + " must be >= 0");
+    }
+    const std::string p = c + "/velocity_crossover_hz";
+    cfg.velocity_crossover_hz = value_or<double>(body, p, cfg.velocity_crossover_hz);
+    if (!(cfg.velocity_crossover_hz > 0.0)) {
+      fail(p, p + " = " + fmt_num(cfg.velocity_crossover_hz) + " Hz must be > 0");
+    }
+    check_below_nyquist(p, cfg.velocity_crossover_hz, limits);
+  } else if (kind == "fl") {
+    reject_unknown_keys(body, c, {"kind", "variant"});
+    cfg.kind = ControllerKind::kFl;
+    parse_variant();
+  } else if (kind == "classical") {
+    reject_unknown_keys(body, c, {"kind", "iterations", "gain"});
+    cfg.kind = ControllerKind::kClassical;
+    cfg.classical_iterations = value_or<int>(body, c + "/iterations", 1);
+    if (cfg.classical_iterations < 1 || cfg.classical_iterations > limits.max_iterations) {
+      fail(c + "/iterations", c + "/iterations = " + std::to_string(cfg.classical_iterations) +
+                                  " must be in 1.." + std::to_string(limits.max_iterations));
+    }
+    cfg.classical_gain = value_or<double>(body, c + "/gain", 0.5);
+    if (!(cfg.classical_gain > 0.0) || cfg.classical_gain > limits.max_gain) {
+      fail(c + "/gain", c + "/gain = " + fmt_num(cfg.classical_gain) + " must be in (0, " +
+                            fmt_num(limits.max_gain) + "]");
+    }
+  } else {
+    reject_unknown_keys(body, c, {"kind", "drive"});
+    cfg.kind = ControllerKind::kOpenLoop;
+    const std::string d = c + "/drive";
+    if (absent(body, d)) throw_required(d);
+    expect_object(body, d);
+    reject_unknown_keys(body, d, {"dt_s", "samples_v"});
+    out.drive.dt_s = positive(body, d + "/dt_s", "s");
+    out.drive.samples_v = require<std::vector<double>>(body, d + "/samples_v");
+    if (out.drive.samples_v.empty()) fail(d + "/samples_v", d + "/samples_v is empty");
+    for (std::size_t i = 0; i < out.drive.samples_v.size(); ++i) {
+      const double v = out.drive.samples_v[i];
+      if (std::abs(v) > limits.valve_limit_v) {
+        const std::string p = join_pointer(d + "/samples_v", i);
+        fail(p, p + " = " + fmt_num(v) + " V is beyond the servovalve input limit +/-" +
+                    fmt_num(limits.valve_limit_v) + " V");
+      }
+    }
+    check_duration(d + "/samples_v",
+                   out.drive.dt_s * static_cast<double>(out.drive.samples_v.size()), limits);
+  }
+  return out;
+}
+
+Acceptance parse_acceptance(const json& body) {
+  const std::string a = "/acceptance";
+  reject_unknown_keys(body, a, {"accel_error_rms_m_s2", "abort_accel_error_rms_m_s2"});
+  Acceptance acc;
+  for (auto [key, dst] :
+       {std::pair{"accel_error_rms_m_s2", &acc.accel_error_rms_m_s2},
+        std::pair{"abort_accel_error_rms_m_s2", &acc.abort_accel_error_rms_m_s2}}) {
+    const std::string p = a + "/" + key;
+    *dst = optional<double>(body, p);
+    if (*dst && !(**dst > 0.0)) fail(p, p + " = " + fmt_num(**dst) + " m/s^2 must be > 0");
+  }
+  if (acc.accel_error_rms_m_s2 && acc.abort_accel_error_rms_m_s2 &&
+      *acc.abort_accel_error_rms_m_s2 < *acc.accel_error_rms_m_s2) {
+    fail(a + "/abort_accel_error_rms_m_s2",
+         a + "/abort_accel_error_rms_m_s2 = " + fmt_num(*acc.abort_accel_error_rms_m_s2) +
+             " m/s^2 is below the acceptance threshold " + fmt_num(*acc.accel_error_rms_m_s2) +
+             " m/s^2");
+  }
+  return acc;
+}
+
+json vector_json(const std::vector<double>& v) { return json(v); }
+
+}  // namespace
+
+const char* to_string(ControllerKind kind) {
+  switch (kind) {
+    case ControllerKind::kFlTvc:
+      return "fl_tvc";
+    case ControllerKind::kFl:
+      return "fl";
+    case ControllerKind::kClassical:
+      return "classical";
+    case ControllerKind::kOpenLoop:
+      return "open_loop";
+  }
+  return "?";
+}
+const char* to_string(Variant variant) { return variant == Variant::kPaper ? "paper" : "improved"; }
+const char* to_string(RandomWindow window) {
+  switch (window) {
+    case RandomWindow::kHann:
+      return "hann";
+    case RandomWindow::kTukey:
+      return "tukey";
+    case RandomWindow::kNone:
+      return "none";
+  }
+  return "?";
+}
+const char* to_string(SweepLaw law) { return law == SweepLaw::kLog ? "log" : "linear"; }
+
+bool operator==(const ControllerSpec& a, const ControllerSpec& b) {
+  const auto& x = a.config;
+  const auto& y = b.config;
+  return x.kind == y.kind && x.variant == y.variant && x.tvc.kd == y.tvc.kd &&
+         x.tvc.kv == y.tvc.kv && x.tvc.ka == y.tvc.ka &&
+         x.classical_iterations == y.classical_iterations && x.classical_gain == y.classical_gain &&
+         x.velocity_crossover_hz == y.velocity_crossover_hz && a.drive == b.drive;
+}
+
+bool operator==(const SpecDocument& a, const SpecDocument& b) {
+  return a.name == b.name && a.description == b.description && a.reference == b.reference &&
+         a.controller == b.controller && a.acceptance == b.acceptance && a.level_db == b.level_db;
+}
+
+SpecDocument parse_spec(const json& body, const SpecLimits& limits) {
+  if (!body.is_object()) {
+    throw validation("/", "the specification must be a JSON object");
+  }
+  reject_unknown_keys(body, "",
+                      {"name", "description", "reference", "controller", "acceptance", "level_db"});
+  SpecDocument spec;
+  spec.name = require<std::string>(body, "/name");
+  if (spec.name.find_first_not_of(" \t") == std::string::npos) {
+    fail("/name", "/name must not be blank");
+  }
+  if (spec.name.size() > limits.max_name_chars) {
+    fail("/name", "/name is " + std::to_string(spec.name.size()) + " characters, at most " +
+                      std::to_string(limits.max_name_chars) + " allowed");
+  }
+  spec.description = value_or<std::string>(body, "/description", "");
+  if (absent(body, "/controller")) throw_required("/controller");
+  spec.controller = parse_controller(body, limits);
+  const bool open_loop = spec.controller.config.kind == ControllerKind::kOpenLoop;
+  if (absent(body, "/reference")) {
+    if (!open_loop) throw_required("/reference");
+  } else {
+    spec.reference = parse_reference(body, limits);
+  }
+  spec.acceptance = parse_acceptance(body);
+  spec.level_db = value_or<double>(body, "/level_db", 0.0);
+  if (spec.level_db < limits.min_level_db || spec.level_db > limits.max_level_db) {
+    fail("/level_db", "/level_db = " + fmt_num(spec.level_db) + " dB is outside [" +
+                          fmt_num(limits.min_level_db) + ", " + fmt_num(limits.max_level_db) + "]");
+  }
+  return spec;
+}
+
+json to_json(const SpecDocument& spec) {
+  json j;
+  j["name"] = spec.name;
+  j["description"] = spec.description;
+  if (spec.reference) {
+    j["reference"] = std::visit(
+        [](const auto& r) -> json {
+          using T = std::decay_t<decltype(r)>;
+          if constexpr (std::is_same_v<T, RandomReference>) {
+            json o = {{"kind", "random"},
+                      {"band_hz", {r.band_lo_hz, r.band_hi_hz}},
+                      {"duration_s", r.duration_s},
+                      {"seed", r.seed},
+                      {"window", to_string(r.window)}};
+            if (r.peak_accel_m_s2) o["peak_accel_m_s2"] = *r.peak_accel_m_s2;
+            if (r.rms_accel_m_s2) o["rms_accel_m_s2"] = *r.rms_accel_m_s2;
+            return o;
+          } else if constexpr (std::is_same_v<T, SineSweepReference>) {
+            return {{"kind", "sine_sweep"},
+                    {"f0_hz", r.f0_hz},
+                    {"f1_hz", r.f1_hz},
+                    {"duration_s", r.duration_s},
+                    {"amplitude_m_s2", r.amplitude_m_s2},
+                    {"sweep", to_string(r.sweep)}};
+          } else {
+            if (r.format == RecordFormat::kAt2) {
+              return {
+                  {"kind", "record"}, {"format", "at2"}, {"text", r.at2_text}, {"scale", r.scale}};
+            }
+            return {{"kind", "record"},
+                    {"format", "samples"},
+                    {"dt_s", r.dt_s},
+                    {"accel_m_s2", vector_json(r.accel_m_s2)},
+                    {"scale", r.scale}};
+          }
+        },
+        *spec.reference);
+  } else {
+    j["reference"] = nullptr;
+  }
+  const auto& c = spec.controller.config;
+  json ctl = {{"kind", to_string(c.kind)}};
+  switch (c.kind) {
+    case ControllerKind::kFlTvc:
+      ctl["variant"] = to_string(c.variant);
+      ctl["tvc_gains"] = {{"kd", c.tvc.kd}, {"kv", c.tvc.kv}, {"ka", c.tvc.ka}};
+      ctl["velocity_crossover_hz"] = c.velocity_crossover_hz;
+      break;
+    case ControllerKind::kFl:
+      ctl["variant"] = to_string(c.variant);
+      break;
+    case ControllerKind::kClassical:
+      ctl["iterations"] = c.classical_iterations;
+      ctl["gain"] = c.classical_gain;
+      break;
+    case ControllerKind::kOpenLoop:
+      ctl["drive"] = {{"dt_s", spec.controller.drive.dt_s},
+                      {"samples_v", vector_json(spec.controller.drive.samples_v)}};
+      break;
+  }
+  j["controller"] = std::move(ctl);
+  auto opt = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
+  j["acceptance"] = {
+      {"accel_error_rms_m_s2", opt(spec.acceptance.accel_error_rms_m_s2)},
+      {"abort_accel_error_rms_m_s2", opt(spec.acceptance.abort_accel_error_rms_m_s2)}};
+  j["level_db"] = spec.level_db;
+  return j;
+}
+
+json strip_bulky(const json& spec_json) {
+  json out = spec_json;
+  if (out.contains("reference") && out["reference"].is_object()) {
+    auto& r = out["reference"];
+    if (r.contains("accel_m_s2") && r["accel_m_s2"].is_array()) {
+      r["samples"] = r["accel_m_s2"].size();
+      r.erase("accel_m_s2");
+    }
+    if (r.contains("text") && r["text"].is_string()) {
+      r["text_bytes"] = r["text"].get_ref<const std::string&>().size();
+      r.erase("text");
+    }
+  }
+  if (out.contains("controller") && out["controller"].is_object() &&
+      out["controller"].contains("drive") && out["controller"]["drive"].is_object()) {
+    auto& d = out["controller"]["drive"];
+    if (d.contains("samples_v") && d["samples_v"].is_array()) {
+      d["samples"] = d["samples_v"].size();
+      d.erase("samples_v");
+    }
+  }
+  return out;
+}
+
+double level_gain(double level_db) { return std::pow(10.0, level_db / 20.0); }
+
+ReferenceSummary summarize_reference(double dt_s, const std::vector<double>& accel,
+                                     const std::vector<double>& velocity,
+                                     const std::vector<double>& displacement) {
+  if (!(dt_s > 0.0)) {
+    throw std::invalid_argument("summarize_reference: dt_s = " + fmt_num(dt_s) + " must be > 0");
+  }
+  if ((!velocity.empty() && velocity.size() != accel.size()) ||
+      (!displacement.empty() && displacement.size() != accel.size())) {
+    throw std::invalid_argument("summarize_reference: lengths differ (accel " +
+                                std::to_string(accel.size()) + ", velocity " +
+                                std::to_string(velocity.size()) + ", displacement " +
+                                std::to_string(displacement.size()) + ")");
+  }
+  auto peak = [](const std::vector<double>& v) {
+    double m = 0.0;
+    for (double x : v) m = std::max(m, std::abs(x));
+    return m;
+  };
+  ReferenceSummary s;
+  s.dt_s = dt_s;
+  s.samples = accel.size();
+  s.duration_s = dt_s * static_cast<double>(accel.size());
+  s.peak_accel_m_s2 = peak(accel);
+  double sq = 0.0;
+  for (double x : accel) sq += x * x;
+  s.rms_accel_m_s2 = accel.empty() ? 0.0 : std::sqrt(sq / static_cast<double>(accel.size()));
+  s.peak_velocity_m_s = peak(velocity);
+  s.peak_displacement_m = peak(displacement);
+  return s;
+}
+
+void check_reference_physics(const SpecDocument& spec, const ReferenceSummary& summary,
+                             const SpecLimits& limits) {
+  const double gain = level_gain(spec.level_db);
+  auto check = [&](double peak, double limit, const char* what, const char* unit) {
+    if (!(peak <= limit)) {
+      const double factor = limit / peak;
+      // If the unscaled reference fits, the level raised it over: name level_db.
+      const bool level_is_cause = gain > 1.0 && peak / gain <= limit;
+      const std::string field = level_is_cause ? "/level_db" : "/reference";
+      throw validation(field, std::string("peak ") + what + " of the reference " + fmt_num(peak) +
+                                  " " + unit + " (at level_db " + fmt_num(spec.level_db) +
+                                  ") exceeds the limit " + fmt_num(limit) + " " + unit +
+                                  "; scale it by at most " + fmt_num(factor) + " (" +
+                                  fmt_num(20.0 * std::log10(factor)) + " dB)");
+    }
+  };
+  check(summary.peak_displacement_m, limits.stroke_limit_m, "displacement", "m");
+  check(summary.peak_velocity_m_s, limits.velocity_limit_m_s, "velocity", "m/s");
+}
+
+json to_json(const ReferenceSummary& s) {
+  return {{"duration_s", s.duration_s},
+          {"dt_s", s.dt_s},
+          {"samples", s.samples},
+          {"peak_accel_m_s2", s.peak_accel_m_s2},
+          {"rms_accel_m_s2", s.rms_accel_m_s2},
+          {"peak_velocity_m_s", s.peak_velocity_m_s},
+          {"peak_displacement_m", s.peak_displacement_m}};
+}
+
+}  // namespace shakelab::api
