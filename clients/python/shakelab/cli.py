@@ -13,7 +13,6 @@ import sys
 import time
 from pathlib import Path
 
-from . import report as _report
 from . import uff
 from .client import DEFAULT_SIGNALS, Client
 from .errors import ProblemError, ShakeLabError
@@ -259,6 +258,8 @@ def cmd_report(c: Client, a):
     run = c.get_run(a.run)
     spec = c.get_spec(run["spec_id"]) if run.get("spec_id") is not None else None
     sig = c.run_signals(a.run, ["aref", "a", "err"], a.decimate)
+    from . import report as _report  # matplotlib: imported only when plotting
+
     paths = _report.run_report(run, spec, sig, a.out)
     _out(a, [str(p) for p in paths], "\n".join(f"wrote {p}" for p in paths))
 
@@ -266,6 +267,8 @@ def cmd_report(c: Client, a):
 def cmd_report_identification(c: Client, a):
     ident = c.get_identification(a.id)
     frf = c.identification_frf(a.id, a.decimate)
+    from . import report as _report
+
     paths = _report.identification_report(ident, frf, a.out)
     _out(a, [str(p) for p in paths], "\n".join(f"wrote {p}" for p in paths))
 
@@ -316,7 +319,7 @@ def cmd_watch(c: Client, a):
             kind = msg.get("type")
             if kind == "hello":
                 print(f"connected to {c.base_url}: {msg.get('frame_rate_hz')} frames/s, "
-                      f"{msg.get('rate_hz')} samples/s", file=stream)
+                      f"{msg.get('rate_hz')} samples/s", file=stream, flush=True)
             elif kind == "event":
                 job = msg.get("job") or {}
                 detail = f": {msg.get('reason')}" if msg.get("reason") else ""
@@ -324,14 +327,14 @@ def cmd_watch(c: Client, a):
                 if tty:
                     stream.write("\r\x1b[2K")
                 print(f"! {msg.get('event')} {job.get('type', '')} {job.get('id', '')}{detail}"
-                      f" at t={_fmt(msg.get('t_s'), '.3f')} s", file=stream)
+                      f" at t={_fmt(msg.get('t_s'), '.3f')} s", file=stream, flush=True)
                 if msg.get("event") == "job_finished" and a.until_idle:
                     return EXIT_OK
             elif kind == "state":
                 if tty:
                     stream.write("\r\x1b[2K")
                 job = msg.get("job") or {}
-                print(f"state {msg.get('state')} {job.get('type', '')} {job.get('id', '')}".rstrip(), file=stream)
+                print(f"state {msg.get('state')} {job.get('type', '')} {job.get('id', '')}".rstrip(), file=stream, flush=True)
                 if msg.get("state") == "idle" and a.until_idle and seen_job:
                     return EXIT_OK
             elif kind == "frame":
@@ -368,7 +371,7 @@ def cmd_watch(c: Client, a):
                     stream.flush()
                 elif now - last_print >= 1.0:
                     last_print = now
-                    print(line, file=stream)
+                    print(line, file=stream, flush=True)
             if a.duration is not None and now - started >= a.duration:
                 break
     if tty:

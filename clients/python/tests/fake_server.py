@@ -88,7 +88,7 @@ class Lab:
             rec["status"], rec["started_at"] = "running", now()
             self.broadcast({"type": "state", "state": self.state, "job": job})
             self.broadcast({"type": "event", "event": "job_started", "job": job, "t_s": 0.0})
-        wall = min(2.0, duration_s)
+        wall = duration_s if (rec.get("request") or {}).get("pace") == "realtime" else min(2.0, duration_s)
         frames = max(1, int(wall * 25))
         n = len(self.signals[rec["id"]]["aref"]) if kind == "run" else 0
         seq = 0
@@ -193,8 +193,7 @@ class Handler(BaseHTTPRequestHandler):
         return name, role
 
     def _body(self):
-        n = int(self.headers.get("Content-Length") or 0)
-        raw = self.rfile.read(n) if n else b""
+        raw = self._raw
         if raw and "json" not in (self.headers.get("Content-Type") or ""):
             raise Problem(415, "unsupported-media-type", "Unsupported media type", "send application/json")
         try:
@@ -213,6 +212,8 @@ class Handler(BaseHTTPRequestHandler):
 
     def _dispatch(self, method):
         url = urlsplit(self.path)
+        n = int(self.headers.get("Content-Length") or 0)
+        self._raw = self.rfile.read(n) if n else b""
         try:
             self._route(method, url.path, {k: v[-1] for k, v in parse_qs(url.query).items()})
         except Problem as p:

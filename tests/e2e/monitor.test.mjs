@@ -1,0 +1,222 @@
+// Browser test of the web monitor (issue 7): Debian chromium (headless) driven by playwright-core.
+//
+//   node tests/e2e/monitor.test.mjs            (from the repository root)
+//
+// Starts the real server (SHAKELAB_BIN, default build/server/shakelab) in fast mode on a free port
+// with a temporary data dir, prepares an approved identification and a short spec through the
+// API, opens the monitor, signs in with the engineer token, starts a realtime run through the API
+// and asserts that live frames arrive and the plots draw, then that the run appears in the runs
+// list with its RMS error, that the run page plots its archived signals, and that the Approve
+// button is shown to an engineer token and not to a viewer token. Screenshots go to
+// build/test-artifacts/ (or SHAKELAB_ARTIFACTS). Exit status 0 on success.
+import { spawn, execFileSync } from "node:child_process";
+import { mkdtempSync, mkdirSync, readFileSync, writeFileSync, existsSync, rmSync } from "node:fs";
+import { tmpdir } from "node:os";
+import { join, resolve, dirname } from "node:path";
+import { fileURLToPath } from "node:url";
+import net from "node:net";
+
+const HERE = dirname(fileURLToPath(import.meta.url));
+const ROOT = resolve(HERE, "..", "..");
+const { chromium } = await import(join(ROOT, "clients/web/node_modules/playwright-core/index.mjs"));
+
+const BIN = process.env.SHAKELAB_BIN || join(ROOT, "build/server/shakelab");
+const CHROMIUM = process.env.SHAKELAB_CHROMIUM || "/usr/bin/chromium";
+const ART = process.env.SHAKELAB_ARTIFACTS || join(ROOT, "build/test-artifacts");
+const FAKE = process.env.SHAKELAB_FAKE_SERVER === "1";
+const DEADLINE = Date.now() + 240_000;
+
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+function check(cond, msg) { if (!cond) throw new Error(`assertion failed: ${msg}`); console.log(`ok - ${msg}`); }
+async function until(what, fn, timeoutMs = 30_000, everyMs = 100) {
+  const end = Math.min(Date.now() + timeoutMs, DEADLINE);
+  let last;
+  while (Date.now() < end) {
+    try { last = await fn(); if (last) return last; } catch (e) { last = e; }
+    await sleep(everyMs);
+  }
+  throw new Error(`timed out waiting for ${what} (last: ${last instanceof Error ? last.message : JSON.stringify(last)})`);
+}
+function freePort() {
+  return new Promise((res, rej) => {
+    const s = net.createServer();
+    s.listen(0, "127.0.0.1", () => { const p = s.address().port; s.close(() => res(p)); });
+    s.on("error", rej);
+  });
+}
+
+const dataDir = mkdtempSync(join(tmpdir(), "shakelab-e2e-"));
+const profile = mkdtempSync(join(tmpdir(), "shakelab-e2e-chromium-"));
+mkdirSync(ART, { recursive: true });
+let server, context;
+const port = await freePort();
+const base = `http://127.0.0.1:${port}`;
+
+async function api(method, path, body, token) {
+  const res = await fetch(base + path, {
+    method, headers: { Authorization: `Bearer ${token}`, ...(body ? { "Content-Type": "application/json" } : {}) },
+    body: body ? JSON.stringify(body) : undefined,
+  });
+  const text = await res.text();
+  if (!res.ok) throw new Error(`${method} ${path} -> ${res.status} ${text}`);
+  return text ? JSON.parse(text) : null;
+}
+async function waitJob(kind, id, token, timeoutMs = 120_000) {
+  const final = kind === "runs" ? ["completed", "aborted", "failed", "interrupted"] : ["completed", "failed", "interrupted"];
+  return until(`${kind} ${id} to finish`, async () => {
+    const j = await api("GET", `/api/v1/${kind}/${id}`, null, token);
+    return final.includes(j.status) ? j : null;
+  }, timeoutMs, 200);
+}
+
+let failed = false;
+try {
+  // ---- server
+  const cfg = join(dataDir, "config.json");
+  writeFileSync(cfg, JSON.stringify({ server: { allowed_origins: [base, `http://localhost:${port}`] } }));
+  const log = [];
+  if (FAKE) {
+    server = spawn("/usr/bin/python3", [join(ROOT, "clients/python/tests/fake_server.py"), "--port", String(port),
+      "--data-dir", dataDir, "--static", join(ROOT, "clients/web")], { stdio: ["ignore", "pipe", "pipe"] });
+  } else {
+    if (!existsSync(BIN)) throw new Error(`server binary ${BIN} not found (build it, or set SHAKELAB_BIN)`);
+    server = spawn(BIN, ["serve", "--config", cfg, "--port", String(port), "--data-dir", dataDir, "--pace", "fast"],
+      { cwd: ROOT, stdio: ["ignore", "pipe", "pipe"] });
+  }
+  server.stdout.on("data", (d) => log.push(String(d)));
+  server.stderr.on("data", (d) => log.push(String(d)));
+  server.on("exit", (code) => { if (code !== null && code !== 0) console.error(`server exited ${code}\n${log.join("")}`); });
+  await until("server health", async () => (await fetch(`${base}/api/v1/health`)).ok, 30_000);
+  const token = await until("engineer.token", () => {
+    const f = join(dataDir, "engineer.token");
+    return existsSync(f) && readFileSync(f, "utf8").trim().split("\n")[0];
+  });
+  check(true, `server up at ${base}`);
+
+  // ---- prerequisites through the API: an approved identification and a short spec
+  const ident = await api("POST", "/api/v1/identifications", { blocks: 2, block_duration_s: 4, band_hz: [0.5, 100],
+    simulation: { noise: false, seed: 1 } }, token);
+  check((await waitJob("identifications", ident.id, token)).status === "completed", `identification ${ident.id} completed`);
+  await api("POST", `/api/v1/identifications/${ident.id}/approve`, {}, token);
+  const spec = await api("POST", "/api/v1/specs", {
+    name: "e2e-random", reference: { kind: "random", band_hz: [1, 80], duration_s: 4, peak_accel_m_s2: 10, seed: 2, window: "hann" },
+    controller: { kind: "fl_tvc", tvc_gains: { kd: 3, kv: 2, ka: 1 } },
+    acceptance: { accel_error_rms_m_s2: 0.5, abort_accel_error_rms_m_s2: 3.0 }, level_db: 0 }, token);
+  // a second, unapproved identification for the Approve-button check
+  const ident2 = await api("POST", "/api/v1/identifications", { blocks: 2, block_duration_s: 2, band_hz: [1, 100] }, token);
+  await waitJob("identifications", ident2.id, token);
+
+  // ---- browser
+  context = await chromium.launchPersistentContext(profile, {
+    executablePath: CHROMIUM, headless: true, viewport: { width: 1400, height: 1000 },
+    args: ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-quic", "--no-first-run",
+      "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage"],
+  });
+  const page = context.pages()[0] || (await context.newPage());
+  const pageErrors = [];
+  page.on("pageerror", (e) => pageErrors.push(String(e)));
+  // the deliberate bad-token attempt logs a failed 401 resource load: not a page error
+  page.on("console", (m) => { if (m.type() === "error" && !m.text().startsWith("Failed to load resource")) pageErrors.push(`console: ${m.text()}`); });
+  await page.goto(base + "/", { waitUntil: "load" });
+  await page.waitForSelector("#token-input", { state: "visible", timeout: 15_000 });
+  check(await page.isHidden("#main"), "monitor asks for a token first");
+  await page.fill("#token-input", "wrong-token");
+  await page.click("#token-submit");
+  await page.waitForFunction(() => document.getElementById("login-error").textContent.length > 0, null, { timeout: 10_000 });
+  check(true, `a bad token is refused: "${await page.textContent("#login-error")}"`);
+  await page.fill("#token-input", token);
+  await page.click("#token-submit");
+  await page.waitForSelector("#who-role", { timeout: 10_000 });
+  check((await page.textContent("#who-role")) === "engineer", "signed in as engineer");
+  check((await page.evaluate(() => sessionStorage.getItem("shakelab.token"))) === token, "token kept in sessionStorage");
+  await page.waitForFunction(() => window.__shakelab.live.connected, null, { timeout: 15_000 });
+  check(true, "telemetry WebSocket connected");
+
+  // ---- a run started through the API: live frames arrive, the plots draw
+  const before = await page.evaluate(() => ({ ...window.__shakelab.live }));
+  const run = await api("POST", "/api/v1/runs", { spec_id: spec.id, pace: "realtime" }, token);
+  await page.waitForFunction((id) => {
+    const l = window.__shakelab.live;
+    return l.lastFrame && l.lastFrame.job && l.lastFrame.job.id === id && l.pointsDrawn > 50 && l.draws > 3;
+  }, run.id, { timeout: 30_000, polling: 100 });
+  const live = await page.evaluate(() => ({ ...window.__shakelab.live, events: window.__shakelab.live.events.length }));
+  check(live.frames - before.frames >= 5, `live frames arrive (${live.frames - before.frames} frames, ${live.samples} samples)`);
+  const colours = await page.evaluate(() => {
+    // count pixels of the two series colours on the acceleration plot's canvas
+    const c = document.querySelector("#plot-acc canvas");
+    const d = c.getContext("2d").getImageData(0, 0, c.width, c.height).data;
+    const near = (i, r, g, b) => Math.abs(d[i] - r) + Math.abs(d[i + 1] - g) + Math.abs(d[i + 2] - b) < 60 && d[i + 3] > 100;
+    let ref = 0, meas = 0;
+    for (let i = 0; i < d.length; i += 4) { if (near(i, 96, 165, 250)) ref++; if (near(i, 249, 115, 22)) meas++; }
+    return { ref, meas, w: c.width, h: c.height };
+  });
+  check(colours.ref > 200 && colours.meas > 200,
+    `acceleration plot draws reference and measured lines (${colours.ref} and ${colours.meas} px on ${colours.w}x${colours.h})`);
+  await page.waitForFunction(() => document.getElementById("live-rms").textContent !== "–", null, { timeout: 10_000 });
+  check(true, `running RMS error shown: ${await page.textContent("#live-rms")} m/s², ${await page.textContent("#live-thr")}`);
+  await page.screenshot({ path: join(ART, "monitor-live.png"), fullPage: true });
+  check(true, `screenshot ${join(ART, "monitor-live.png")}`);
+
+  const done = await waitJob("runs", run.id, token);
+  check(done.status === "completed", `run ${run.id} completed (RMS error ${done.metrics.accel_error_rms_m_s2} m/s²)`);
+  await page.waitForFunction((id) => window.__shakelab.live.events.some((e) => e.event === "job_finished" && e.job && e.job.id === id),
+    run.id, { timeout: 10_000 });
+  check(true, "job_finished event shown in the events list");
+
+  // ---- the runs list shows the run with its RMS error
+  await page.goto(base + "/#/runs");
+  const cell = await page.waitForSelector(`tr[data-run-id="${run.id}"] td.rms`, { timeout: 10_000 });
+  const shown = Number(await cell.getAttribute("data-rms"));
+  const text = (await cell.textContent()).trim();
+  const want = done.metrics.accel_error_rms_m_s2;
+  check(Math.abs(shown - want) <= 1e-12 * Math.max(1, Math.abs(want)) && Math.abs(Number(text) - want) <= 0.5e-4 + 1e-9 * want,
+    `run ${run.id} listed with RMS error ${text} m/s² (API ${want})`);
+  await page.screenshot({ path: join(ART, "monitor-runs.png"), fullPage: true });
+
+  // ---- run page: archived signals plotted
+  await page.goto(base + `/#/runs/${run.id}`);
+  await page.waitForFunction(() => document.querySelectorAll("#run-plots .uplot").length >= 5, null, { timeout: 20_000 });
+  check(true, "run page plots its archived signals");
+  await page.screenshot({ path: join(ART, "monitor-run.png"), fullPage: true });
+
+  // ---- identification page: spectra, and Approve for an engineer only
+  await page.goto(base + `/#/identifications/${ident2.id}`);
+  await page.waitForFunction(() => document.querySelectorAll("#id-plots .uplot").length >= 7, null, { timeout: 20_000 });
+  check(await page.isVisible("#id-approve"), "identification page: spectra drawn, Approve shown to the engineer");
+  await page.screenshot({ path: join(ART, "monitor-identification.png"), fullPage: true });
+  let viewer = null;
+  if (FAKE) viewer = "viewer-token";
+  else {
+    const out = execFileSync(BIN, ["token", "create", "--role", "viewer", "--name", "e2e-viewer", "--data-dir", dataDir], { encoding: "utf8" });
+    viewer = out.split("\n").map((l) => l.trim()).filter((l) => l && !l.includes(" ") && l.length >= 16).pop();
+  }
+  const vpage = await context.newPage();
+  await vpage.goto(base + `/#/identifications/${ident2.id}`);
+  await vpage.fill("#token-input", viewer);
+  await vpage.click("#token-submit");
+  await vpage.waitForSelector("#who-role", { timeout: 10_000 });
+  check((await vpage.textContent("#who-role")) === "viewer", "second tab signed in as viewer");
+  await vpage.waitForFunction(() => document.querySelectorAll("#id-plots .uplot").length >= 7, null, { timeout: 20_000 });
+  check(await vpage.isHidden("#id-approve"), "Approve hidden from a viewer token");
+
+  check(pageErrors.length === 0, `no page errors${pageErrors.length ? ": " + pageErrors.join(" | ") : ""}`);
+  console.log("e2e monitor test passed");
+} catch (e) {
+  failed = true;
+  console.error(`not ok - ${e.stack || e}`);
+  try {
+    const p = context && context.pages()[0];
+    if (p) { await p.screenshot({ path: join(ART, "monitor-failure.png"), fullPage: true }); console.error(`failure screenshot in ${ART}`); }
+  } catch { /* best effort */ }
+} finally {
+  if (context) await context.close().catch(() => {});
+  if (server && server.exitCode === null) {
+    server.kill("SIGTERM");
+    await Promise.race([new Promise((r) => server.on("exit", r)), sleep(5000)]);
+    if (server.exitCode === null) server.kill("SIGKILL");
+  }
+  rmSync(profile, { recursive: true, force: true });
+  if (!failed) rmSync(dataDir, { recursive: true, force: true });
+  else console.error(`server data kept in ${dataDir}`);
+}
+process.exit(failed ? 1 : 0);
