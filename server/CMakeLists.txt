@@ -4,7 +4,7 @@ list(REMOVE_ITEM SERVER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(shakelab_server STATIC ${SERVER_SOURCES})
 shakelab_module_includes(shakelab_server server api engine storage)
 target_link_libraries(shakelab_server PUBLIC shakelab_engine shakelab_storage shakelab_api
-  Boost::system spdlog::spdlog CLI11::CLI11 Threads::Threads)
+  Boost::system spdlog::spdlog CLI11::CLI11 OpenSSL::Crypto Threads::Threads)
 target_compile_definitions(shakelab_server PUBLIC
   SHAKELAB_VERSION="${PROJECT_VERSION}"
   SHAKELAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

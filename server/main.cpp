@@ -1,1 +1,80 @@
-int main() { return 0; }
+// shakelab: the lab service (serve), the paper's reproduction (reproduce), token management.
+#include <cstdlib>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "server/app/commands.hpp"
+
+int main(int argc, char** argv) {
+  using namespace shakelab::server;
+  CLI::App app{
+      "ShakeLab: a shake-table test-lab service. It owns a 10 kHz controller engine over a\n"
+      "simulated servo-hydraulic plant (or hardware behind the same interface) and serves\n"
+      "specifications, identifications, runs and live telemetry over REST and WebSocket.",
+      "shakelab"};
+  app.require_subcommand(1);
+  app.footer(
+      "Examples:\n"
+      "  shakelab serve --config config/shakelab.jsonc\n"
+      "  shakelab serve --port 9090 --data-dir /tmp/lab --pace realtime --log-level debug\n"
+      "  shakelab reproduce --out out/reproduce --seeds 3\n"
+      "  shakelab token create --role operator --name campaign-bot --data-dir data\n"
+      "  shakelab version");
+
+  ServeOptions serve;
+  auto* s = app.add_subcommand("serve", "Run the lab server on the simulated plant.");
+  s->add_option("--config", serve.config_file, "Configuration file (JSON with comments)")
+      ->check(CLI::ExistingFile);
+  s->add_option("--bind", serve.bind, "Address to listen on (default 127.0.0.1)");
+  s->add_option("--port", serve.port, "TCP port (default 8080; 0 picks a free port)")
+      ->check(CLI::Range(0, 65535));
+  s->add_option("--data-dir", serve.data_dir, "Directory for shakelab.db and engineer.token");
+  s->add_option("--log-level", serve.log_level, "trace|debug|info|warn|error|off")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
+  s->add_option("--pace", serve.pace, "fast (simulated time only) | realtime (10 kHz wall clock)")
+      ->check(CLI::IsMember({"fast", "realtime"}));
+  s->add_option("--port-file", serve.port_file,
+                "Write the port actually bound to this file (for tests using --port 0)");
+  s->footer(
+      "Examples:\n"
+      "  shakelab serve                         # 127.0.0.1:8080, ./data, fast pacing\n"
+      "  shakelab serve --config config/shakelab.jsonc --port 0 --port-file /tmp/port\n"
+      "The first start creates DATA_DIR/engineer.token (mode 0600) holding an engineer token.");
+
+  auto reproduce = add_reproduce_subcommand(app);
+
+  TokenOptions tok;
+  auto* t = app.add_subcommand("token", "Manage API tokens.");
+  auto* tc = t->add_subcommand("create", "Create a token and print it once.");
+  tc->add_option("--role", tok.role, "viewer|operator|engineer")
+      ->required()
+      ->check(CLI::IsMember({"viewer", "operator", "engineer"}));
+  tc->add_option("--name", tok.name, "A name for the audit log");
+  tc->add_option("--data-dir", tok.data_dir, "Data directory of the server (default: data)");
+  tc->add_option("--config", tok.config_file, "Configuration file giving the data directory");
+  t->require_subcommand(1);
+  tc->footer("Example:\n  shakelab token create --role operator --name campaign-bot");
+
+  app.add_subcommand("version", "Print the version.");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    if (app.got_subcommand("serve")) return run_serve(serve);
+    if (app.got_subcommand("reproduce")) return reproduce();
+    if (app.got_subcommand("token")) return run_token_create(tok);
+    if (app.got_subcommand("version")) {
+      std::cout << "shakelab " << SHAKELAB_VERSION << "\n";
+      return 0;
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "shakelab: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,66 @@
+#include <sys/stat.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include <boost/asio/ip/address.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <spdlog/spdlog.h>
+
+#include "server/app/commands.hpp"
+#include "server/app/service.hpp"
+#include "server/config/config.hpp"
+
+namespace shakelab::server {
+namespace fs = std::filesystem;
+
+Config resolve_config(const std::string& file, const std::optional<std::string>& data_dir) {
+  Config c = file.empty() ? Config{} : load_config(file);
+  if (data_dir) c.server.data_dir = *data_dir;
+  return c;
+}
+
+int run_serve(const ServeOptions& o) {
+  Config cfg = resolve_config(o.config_file, o.data_dir);
+  if (o.bind) cfg.server.bind = *o.bind;
+  if (o.port) cfg.server.port = *o.port;
+  if (o.log_level) cfg.server.log_level = *o.log_level;
+  if (o.pace) cfg.server.pace = *o.pace;
+  validate_config(cfg);
+
+  spdlog::set_level(spdlog::level::from_str(cfg.server.log_level));
+  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");
+
+  boost::system::error_code ec;
+  const auto addr = boost::asio::ip::make_address(cfg.server.bind, ec);
+  if (ec) throw std::runtime_error("--bind / server.bind: not an IP address: " + cfg.server.bind);
+  if (!addr.is_loopback())
+    spdlog::warn("binding {} which is reachable from other machines: every client needs a token",
+                 cfg.server.bind);
+
+  Service service(cfg);
+  service.start();
+  const auto port = service.port();
+  if (!o.port_file.empty()) {
+    std::ofstream(o.port_file) << port << "\n";
+  }
+  spdlog::info("shakelab {} config={} listening on http://{}:{} database={} plant=simulated pace={}",
+               SHAKELAB_VERSION, cfg.source_file.empty() ? "(defaults)" : cfg.source_file,
+               cfg.server.bind, port, service.database_path(), cfg.server.pace);
+  std::cout << "ShakeLab listening on http://" << cfg.server.bind << ":" << port
+            << "  (database: " << service.database_path() << ")" << std::endl;
+
+  boost::asio::io_context sig_ioc;
+  boost::asio::signal_set signals(sig_ioc, SIGINT, SIGTERM);
+  signals.async_wait([&](auto, int sig) {
+    spdlog::info("signal {}: shutting down", sig);
+  });
+  sig_ioc.run();
+  service.stop();
+  return 0;
+}
+
+}  // namespace shakelab::server

@@ -1,0 +1,286 @@
+#include "server/config/config.hpp"
+
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <type_traits>
+
+#include <nlohmann/json.hpp>
+
+namespace shakelab::server {
+namespace {
+
+using nlohmann::json;
+
+/// One object of the config file. Every key read is remembered, so that `finish()` can reject
+/// the keys nobody asked for: a typo in a lab config must not pass silently.
+class Section {
+ public:
+  Section(const json& obj, std::string path, const std::string& file)
+      : obj_(obj), path_(std::move(path)), file_(file) {
+    if (!obj_.is_object()) fail(path_.empty() ? "(top level)" : path_, "expected an object");
+  }
+
+  template <typename T>
+  void get(const char* key, T& out) {
+    seen_.insert(key);
+    auto it = obj_.find(key);
+    if (it == obj_.end()) return;
+    const std::string where = name(key);
+    if constexpr (std::is_same_v<T, bool>) {
+      if (!it->is_boolean()) fail(where, "expected true or false");
+      out = it->get<bool>();
+    } else if constexpr (std::is_integral_v<T>) {
+      if (!it->is_number_integer()) fail(where, "expected an integer");
+      out = it->get<T>();
+    } else if constexpr (std::is_floating_point_v<T>) {
+      if (!it->is_number()) fail(where, "expected a number");
+      out = it->get<T>();
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      if (!it->is_string()) fail(where, "expected a string");
+      out = it->get<std::string>();
+    } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+      if (!it->is_array()) fail(where, "expected an array of strings");
+      out.clear();
+      for (const auto& v : *it) {
+        if (!v.is_string()) fail(where, "expected an array of strings");
+        out.push_back(v.get<std::string>());
+      }
+    } else {
+      static_assert(sizeof(T) == 0, "unsupported config type");
+    }
+  }
+
+  void get_band(const char* key, double& lo, double& hi) {
+    seen_.insert(key);
+    auto it = obj_.find(key);
+    if (it == obj_.end()) return;
+    if (!it->is_array() || it->size() != 2 || !(*it)[0].is_number() || !(*it)[1].is_number())
+      fail(name(key), "expected [low_hz, high_hz]");
+    lo = (*it)[0].get<double>();
+    hi = (*it)[1].get<double>();
+  }
+
+  /// A nested object; absent means "keep the defaults".
+  bool has(const char* key) {
+    seen_.insert(key);
+    return obj_.contains(key);
+  }
+  Section child(const char* key) { return Section(obj_.at(key), name(key), file_); }
+
+  void finish() const {
+    for (const auto& [k, v] : obj_.items())
+      if (!seen_.count(k)) fail(name(k.c_str()), "unknown key");
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw std::runtime_error(file_ + ": " + key + ": " + what);
+  }
+  std::string name(const char* key) const { return path_.empty() ? key : path_ + "." + key; }
+
+ private:
+  const json& obj_;
+  std::string path_;
+  const std::string& file_;
+  std::set<std::string> seen_;
+};
+
+control::Variant parse_variant(const std::string& s, Section& sec) {
+  if (s == "paper") return control::Variant::kPaper;
+  if (s == "improved") return control::Variant::kImproved;
+  sec.fail(sec.name("variant"), "expected \"paper\" or \"improved\", got \"" + s + "\"");
+}
+
+sysid::Estimator parse_estimator(const std::string& s, Section& sec) {
+  if (s == "h1") return sysid::Estimator::kH1;
+  if (s == "h2") return sysid::Estimator::kH2;
+  if (s == "hv") return sysid::Estimator::kHv;
+  sec.fail(sec.name("estimator"), "expected h1, h2 or hv, got \"" + s + "\"");
+}
+
+void read_server(Section s, ServerSettings& c) {
+  s.get("bind", c.bind);
+  s.get("port", c.port);
+  s.get("data_dir", c.data_dir);
+  s.get("log_level", c.log_level);
+  s.get("pace", c.pace);
+  s.get("body_limit_bytes", c.body_limit_bytes);
+  s.get("request_timeout_s", c.request_timeout_s);
+  s.get("allowed_origins", c.allowed_origins);
+  s.finish();
+  if (c.port < 0 || c.port > 65535) s.fail(s.name("port"), "must be 0..65535");
+  if (c.pace != "fast" && c.pace != "realtime") s.fail(s.name("pace"), "expected fast or realtime");
+  static const std::set<std::string> levels{"trace", "debug", "info", "warn", "error", "off"};
+  if (!levels.count(c.log_level)) s.fail(s.name("log_level"), "unknown level " + c.log_level);
+  if (c.body_limit_bytes < 1024) s.fail(s.name("body_limit_bytes"), "must be at least 1024");
+}
+
+void read_plant(Section s, plant::PlantParams& p) {
+  s.get("dt_s", p.dt_s);
+  if (s.has("hydraulic")) {
+    Section h = s.child("hydraulic");
+    auto& c = p.hydraulic;
+    h.get("area_m2", c.area_m2);
+    h.get("bulk_modulus_pa", c.bulk_modulus_pa);
+    h.get("discharge_coeff", c.discharge_coeff);
+    h.get("port_gradient_m", c.port_gradient_m);
+    h.get("fluid_density_kg_m3", c.fluid_density_kg_m3);
+    h.get("supply_pressure_pa", c.supply_pressure_pa);
+    h.get("return_pressure_pa", c.return_pressure_pa);
+    h.get("chamber_volume_m3", c.chamber_volume_m3);
+    h.get("rod_damping_ns_m", c.rod_damping_ns_m);
+    h.get("rod_mass_kg", c.rod_mass_kg);
+    h.get("spool_time_constant_s", c.spool_time_constant_s);
+    h.get("spool_gain_m_v", c.spool_gain_m_v);
+    h.get("valve_input_limit_v", c.valve_input_limit_v);
+    h.get("leak_cross_m3_s_pa", c.leak_cross_m3_s_pa);
+    h.get("leak_bearing1_m3_s_pa", c.leak_bearing1_m3_s_pa);
+    h.get("leak_bearing2_m3_s_pa", c.leak_bearing2_m3_s_pa);
+    h.get("bearing1_pressure_pa", c.bearing1_pressure_pa);
+    h.get("bearing2_pressure_pa", c.bearing2_pressure_pa);
+    h.finish();
+    for (double v : {c.area_m2, c.bulk_modulus_pa, c.discharge_coeff, c.port_gradient_m,
+                     c.fluid_density_kg_m3, c.supply_pressure_pa, c.chamber_volume_m3,
+                     c.rod_mass_kg, c.spool_time_constant_s, c.spool_gain_m_v,
+                     c.valve_input_limit_v})
+      if (!(v > 0)) h.fail(h.name("*"), "physical parameters must be positive");
+  }
+  if (s.has("structure")) {
+    Section st = s.child("structure");
+    auto& c = p.structure;
+    st.get("table_mass_kg", c.table_mass_kg);
+    st.get("storeys", c.storeys);
+    st.get("storey_mass_kg", c.storey_mass_kg);
+    st.get("storey_stiffness_n_m", c.storey_stiffness_n_m);
+    st.get("modal_damping_ratio", c.modal_damping_ratio);
+    st.get("rail_friction_n", c.rail_friction_n);
+    st.finish();
+    if (c.storeys < 0 || c.storeys > 6) st.fail(st.name("storeys"), "must be 0..6");
+    if (!(c.table_mass_kg > 0)) st.fail(st.name("table_mass_kg"), "must be positive");
+    if (c.storeys > 0 && !(c.storey_mass_kg > 0 && c.storey_stiffness_n_m > 0))
+      st.fail(st.name("storey_mass_kg"), "storey mass and stiffness must be positive");
+    if (c.modal_damping_ratio < 0 || c.modal_damping_ratio >= 1)
+      st.fail(st.name("modal_damping_ratio"), "must be in [0, 1)");
+  }
+  if (s.has("sensors")) {
+    Section se = s.child("sensors");
+    auto& c = p.sensors;
+    se.get("accel_gain_m_s2_v", c.accel_gain_m_s2_v);
+    se.get("displacement_gain_m_v", c.displacement_gain_m_v);
+    se.get("pressure_gain_pa_v", c.pressure_gain_pa_v);
+    se.get("spool_gain_m_v", c.spool_gain_m_v);
+    se.get("valve_gain_v_v", c.valve_gain_v_v);
+    se.get("force_gain_n_v", c.force_gain_n_v);
+    se.get("noise_rms_v", c.noise_rms_v);
+    se.finish();
+    if (c.noise_rms_v < 0) se.fail(se.name("noise_rms_v"), "must be >= 0");
+  }
+  s.finish();
+  if (!(p.dt_s > 0 && p.dt_s <= 1e-2)) s.fail(s.name("dt_s"), "must be in (0, 0.01] s");
+}
+
+void read_identification(Section s, sysid::IdentificationSettings& c) {
+  std::string est;
+  s.get("blocks", c.blocks);
+  s.get("block_duration_s", c.block_duration_s);
+  s.get_band("band_hz", c.band_lo_hz, c.band_hi_hz);
+  s.get("amplitude_v", c.amplitude_v);
+  s.get("estimator", est);
+  s.get("duty_cycle", c.duty_cycle);
+  s.get("coherence_floor", c.coherence_floor);
+  s.get("seed", c.seed);
+  s.finish();
+  if (!est.empty()) c.estimator = parse_estimator(est, s);
+  if (c.blocks < 1) s.fail(s.name("blocks"), "must be >= 1");
+  if (!(c.block_duration_s > 0)) s.fail(s.name("block_duration_s"), "must be > 0");
+  if (!(c.band_lo_hz > 0 && c.band_hi_hz > c.band_lo_hz))
+    s.fail(s.name("band_hz"), "expected 0 < low < high");
+  if (!(c.duty_cycle > 0 && c.duty_cycle <= 1)) s.fail(s.name("duty_cycle"), "must be in (0, 1]");
+}
+
+void read_controller(Section s, ControllerDefaults& c) {
+  std::string variant;
+  s.get("variant", variant);
+  if (!variant.empty()) c.variant = parse_variant(variant, s);
+  if (s.has("tvc_gains")) {
+    Section g = s.child("tvc_gains");
+    g.get("kd", c.tvc_gains.kd);
+    g.get("kv", c.tvc_gains.kv);
+    g.get("ka", c.tvc_gains.ka);
+    g.finish();
+  }
+  s.get("velocity_crossover_hz", c.velocity_crossover_hz);
+  s.get("fade_in_s", c.fade_in_s);
+  s.get("fade_out_s", c.fade_out_s);
+  s.finish();
+  if (c.fade_in_s < 0 || c.fade_out_s < 0) s.fail(s.name("fade_in_s"), "fades must be >= 0");
+}
+
+void read_interlocks(Section s, InterlockSettings& c) {
+  s.get("stroke_limit_m", c.stroke_limit_m);
+  s.get("velocity_limit_m_s", c.velocity_limit_m_s);
+  s.get("pressure_min_pa", c.pressure_min_pa);
+  s.get("pressure_max_pa", c.pressure_max_pa);
+  s.get("saturation_time_s", c.saturation_time_s);
+  s.get("rms_window_s", c.rms_window_s);
+  s.get("frozen_cycles", c.frozen_cycles);
+  s.get("deadline_miss_cycles", c.deadline_miss_cycles);
+  s.get("abort_fade_s", c.abort_fade_s);
+  s.finish();
+  if (!(c.stroke_limit_m > 0)) s.fail(s.name("stroke_limit_m"), "must be > 0");
+  if (!(c.abort_fade_s > 0)) s.fail(s.name("abort_fade_s"), "must be > 0");
+}
+
+void read_telemetry(Section s, TelemetrySettings& c) {
+  s.get("frame_rate_hz", c.frame_rate_hz);
+  s.get("max_sample_rate_hz", c.max_sample_rate_hz);
+  s.get("client_queue_frames", c.client_queue_frames);
+  s.finish();
+  if (!(c.frame_rate_hz >= 1 && c.frame_rate_hz <= 100))
+    s.fail(s.name("frame_rate_hz"), "must be in [1, 100]");
+  if (c.client_queue_frames < 1) s.fail(s.name("client_queue_frames"), "must be >= 1");
+}
+
+}  // namespace
+
+Config load_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open the config file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  json doc;
+  try {
+    doc = json::parse(ss.str(), nullptr, true, /*ignore_comments=*/true);
+  } catch (const json::parse_error& e) {
+    throw std::runtime_error(path + ": not valid JSON: " + e.what());
+  }
+  Config c;
+  c.source_file = path;
+  Section top(doc, "", path);
+  if (top.has("server")) read_server(top.child("server"), c.server);
+  if (top.has("plant")) read_plant(top.child("plant"), c.plant);
+  if (top.has("identification")) read_identification(top.child("identification"), c.identification);
+  if (top.has("controller")) read_controller(top.child("controller"), c.controller);
+  if (top.has("interlocks")) read_interlocks(top.child("interlocks"), c.interlocks);
+  if (top.has("telemetry")) read_telemetry(top.child("telemetry"), c.telemetry);
+  top.finish();
+  validate_config(c);
+  return c;
+}
+
+void validate_config(const Config& c) {
+  const std::string file = c.source_file.empty() ? "(defaults)" : c.source_file;
+  const double end_stop = c.plant.hydraulic.end_stop_m();
+  if (c.interlocks.stroke_limit_m >= end_stop) {
+    std::ostringstream m;
+    m << file << ": interlocks.stroke_limit_m: " << c.interlocks.stroke_limit_m
+      << " m must lie inside the end stops at +/-" << end_stop << " m (v0/Aw)";
+    throw std::runtime_error(m.str());
+  }
+  const double nyquist = 0.5 / c.plant.dt_s;
+  if (c.identification.band_hi_hz >= nyquist)
+    throw std::runtime_error(file + ": identification.band_hz: upper edge above Nyquist");
+}
+
+}  // namespace shakelab::server

@@ -1,0 +1,69 @@
+#pragma once
+/// @file The service configuration: built-in defaults < config file < command-line flags.
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "engine/control/controller_config.hpp"
+#include "engine/plant/plant_params.hpp"
+#include "engine/sysid/identification_result.hpp"
+
+namespace shakelab::server {
+
+struct ServerSettings {
+  std::string bind = "127.0.0.1";
+  int port = 8080;
+  std::string data_dir = "data";
+  std::string log_level = "info";
+  std::string pace = "fast";  ///< fast | realtime
+  std::size_t body_limit_bytes = 32u << 20;
+  double request_timeout_s = 30.0;
+  std::vector<std::string> allowed_origins{"http://127.0.0.1:8080", "http://localhost:8080"};
+};
+
+struct ControllerDefaults {
+  control::Variant variant = control::Variant::kPaper;
+  control::TvcGains tvc_gains;
+  double velocity_crossover_hz = 2.0;
+  double fade_in_s = 0.25;
+  double fade_out_s = 0.25;
+};
+
+struct InterlockSettings {
+  double stroke_limit_m = 0.14;
+  double velocity_limit_m_s = 1.2;
+  double pressure_min_pa = -1e5;
+  double pressure_max_pa = 3.0e7;
+  double saturation_time_s = 0.05;
+  double rms_window_s = 0.5;
+  int frozen_cycles = 2000;
+  int deadline_miss_cycles = 100;
+  double abort_fade_s = 0.5;
+};
+
+struct TelemetrySettings {
+  double frame_rate_hz = 25.0;
+  double max_sample_rate_hz = 1000.0;
+  int client_queue_frames = 64;
+};
+
+struct Config {
+  ServerSettings server;
+  plant::PlantParams plant;
+  sysid::IdentificationSettings identification;
+  ControllerDefaults controller;
+  InterlockSettings interlocks;
+  TelemetrySettings telemetry;
+  std::string source_file;  ///< the file it was read from, "" for built-in defaults
+};
+
+/// Reads a JSON-with-comments config file over the built-in defaults. Throws
+/// std::runtime_error naming the file and the key on an unknown key, a wrong type or a value
+/// out of range.
+Config load_config(const std::string& path);
+
+/// Checks cross-field consistency (stroke limit inside the end stops, ...). Throws
+/// std::runtime_error naming the key.
+void validate_config(const Config& config);
+
+}  // namespace shakelab::server

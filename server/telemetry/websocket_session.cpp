@@ -1,0 +1,118 @@
+#include "server/telemetry/websocket_session.hpp"
+
+#include <boost/asio/dispatch.hpp>
+#include <boost/asio/post.hpp>
+#include <nlohmann/json.hpp>
+
+namespace shakelab::server::telemetry {
+namespace beast = boost::beast;
+namespace websocket = beast::websocket;
+namespace net = boost::asio;
+
+WebSocketSession::WebSocketSession(beast::tcp_stream&& stream, Hub& hub, double rate_hz,
+                                   std::size_t queue_frames, std::string hello)
+    : ws_(std::move(stream)),
+      hub_(hub),
+      rate_hz_(rate_hz),
+      queue_frames_(queue_frames),
+      hello_(std::move(hello)) {}
+
+WebSocketSession::~WebSocketSession() = default;
+
+void WebSocketSession::start(Request req) {
+  ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+  ws_.set_option(websocket::stream_base::decorator(
+      [](websocket::response_type& res) { res.set(beast::http::field::server, "shakelab"); }));
+  ws_.async_accept(req, beast::bind_front_handler(&WebSocketSession::on_accept, shared_from_this()));
+}
+
+void WebSocketSession::on_accept(beast::error_code ec) {
+  if (ec) return;
+  open_ = true;
+  hub_.add(shared_from_this());
+  enqueue(std::make_shared<const std::string>(hello_), false);
+  do_read();
+}
+
+void WebSocketSession::do_read() {
+  ws_.async_read(read_buf_, beast::bind_front_handler(&WebSocketSession::on_read, shared_from_this()));
+}
+
+void WebSocketSession::on_read(beast::error_code ec, std::size_t) {
+  if (ec) return close_out();
+  // The only client message: {"rate_hz": N}. Anything else is ignored.
+  try {
+    auto j = nlohmann::json::parse(beast::buffers_to_string(read_buf_.data()));
+    if (j.is_object() && j.contains("rate_hz") && j["rate_hz"].is_number())
+      rate_hz_ = hub_.clamp_rate(j["rate_hz"].get<double>());
+  } catch (const std::exception&) {
+  }
+  read_buf_.consume(read_buf_.size());
+  do_read();
+}
+
+void WebSocketSession::offer_frame(std::shared_ptr<const std::string> frame) {
+  net::post(ws_.get_executor(), [self = shared_from_this(), f = std::move(frame)]() mutable {
+    self->enqueue(std::move(f), true);
+  });
+}
+
+void WebSocketSession::send_message(std::shared_ptr<const std::string> msg) {
+  net::post(ws_.get_executor(), [self = shared_from_this(), m = std::move(msg)]() mutable {
+    self->enqueue(std::move(m), false);
+  });
+}
+
+void WebSocketSession::enqueue(std::shared_ptr<const std::string> msg, bool droppable) {
+  if (!open_) return;
+  if (droppable) {
+    if (frames_queued_ >= queue_frames_) {
+      // Drop the oldest queued frame that is not being written.
+      for (auto it = queue_.begin() + (writing_.empty() ? 0 : 1); it != queue_.end(); ++it) {
+        if (it->droppable) {
+          queue_.erase(it);
+          --frames_queued_;
+          dropped_.fetch_add(1);
+          break;
+        }
+      }
+    }
+    ++frames_queued_;
+  }
+  queue_.push_back({std::move(msg), droppable});
+  if (queue_.size() == 1 && writing_.empty()) do_write();
+}
+
+void WebSocketSession::do_write() {
+  if (queue_.empty()) return;
+  const Item& item = queue_.front();
+  if (item.droppable) {
+    // Frames are shared between clients; this client's drop count goes in front.
+    writing_ = "{\"dropped\":" + std::to_string(dropped_.load()) + "," + item.text->substr(1);
+  } else {
+    writing_ = *item.text;
+  }
+  ws_.text(true);
+  ws_.async_write(net::buffer(writing_),
+                  beast::bind_front_handler(&WebSocketSession::on_write, shared_from_this()));
+}
+
+void WebSocketSession::on_write(beast::error_code ec, std::size_t) {
+  if (!queue_.empty()) {
+    if (queue_.front().droppable) --frames_queued_;
+    queue_.pop_front();
+  }
+  writing_.clear();
+  if (ec) return close_out();
+  do_write();
+}
+
+void WebSocketSession::close_out() {
+  if (!open_) return;
+  open_ = false;
+  queue_.clear();
+  frames_queued_ = 0;
+  hub_.remove(this);
+}
+
+}  // namespace shakelab::server::telemetry
