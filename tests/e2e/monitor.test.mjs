@@ -18,10 +18,14 @@ import net from "node:net";
 
 const HERE = dirname(fileURLToPath(import.meta.url));
 const ROOT = resolve(HERE, "..", "..");
-const { chromium } = await import(join(ROOT, "clients/web/node_modules/playwright-core/index.mjs"));
+const PLAYWRIGHT = join(ROOT, "clients/web/node_modules/playwright-core/index.mjs");
+const CHROMIUM = process.env.SHAKELAB_CHROMIUM || "/usr/bin/chromium";
+for (const [what, path] of [["playwright-core (run scripts/setup: npm install in clients/web)", PLAYWRIGHT], ["chromium", CHROMIUM]]) {
+  if (!existsSync(path)) { console.error(`skip: ${what} not found at ${path}`); process.exit(77); }
+}
+const { chromium } = await import(PLAYWRIGHT);
 
 const BIN = process.env.SHAKELAB_BIN || join(ROOT, "build/server/shakelab");
-const CHROMIUM = process.env.SHAKELAB_CHROMIUM || "/usr/bin/chromium";
 const ART = process.env.SHAKELAB_ARTIFACTS || join(ROOT, "build/test-artifacts");
 const FAKE = process.env.SHAKELAB_FAKE_SERVER === "1";
 const DEADLINE = Date.now() + 240_000;

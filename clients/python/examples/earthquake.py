@@ -7,8 +7,8 @@
 The record goes to the server as AT2 text (``reference: {"kind": "record", "format": "at2",
 "text": ..., "scale": s}``); the server converts g to m/s², multiplies by ``scale`` and checks the
 stroke by band-limited integration. ``--target-pga`` chooses the scale from the record's own peak.
-With ``--auto-scale`` a record the server refuses as beyond the table (422) is retried at half the
-scale, up to four times. Uses the approved identification (or makes and approves one, like
+With ``--auto-scale`` a record the server refuses as beyond the table (422) is retried at 90 % of
+the largest scale the server's answer names (or half the scale), up to four times. Uses the approved identification (or makes and approves one, like
 campaign.py). Exit status: 0 run completed and passed; 3 completed but failed acceptance, or did
 not complete; 1 an error.
 """
@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -96,7 +97,12 @@ def main(argv=None) -> int:
                     print(f"  {err.get('field')}: {err.get('message')}")
                 if not a.auto_scale or attempt == 4:
                     return 1
-                scale *= 0.5
+                # The server names the largest factor that fits ("scale it by at most F"); keep a
+                # 10 % margin under it, or halve when it does not say.
+                m = re.search(r"scale it by at most ([0-9.eE+-]+)", e.detail + " ".join(
+                    str(x.get("message", "")) for x in e.errors))
+                factor = float(m.group(1)) * 0.9 if m else 0.5
+                scale *= min(max(factor, 1e-3), 0.9)
         s = spec.get("reference_summary") or {}
         print(f"spec {spec.id} '{spec.get('name')}' ({'created' if created else 'existing'}): "
               f"{s.get('duration_s')} s, peak {s.get('peak_accel_m_s2')} m/s², "
