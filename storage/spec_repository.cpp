@@ -81,7 +81,12 @@ DeleteResult SpecRepository::remove(std::int64_t id) {
   try {
     s.run();
   } catch (const ConstraintError& e) {
-    if (e.sqlite_code() == SQLITE_CONSTRAINT_FOREIGNKEY) return DeleteResult::kInUse;
+    // An ON DELETE RESTRICT action fails with SQLITE_CONSTRAINT_TRIGGER (SQLite implements
+    // FK actions as triggers); a plain deferred/immediate FK check with ..._FOREIGNKEY.
+    if (e.sqlite_code() == SQLITE_CONSTRAINT_FOREIGNKEY ||
+        e.sqlite_code() == SQLITE_CONSTRAINT_TRIGGER) {
+      return DeleteResult::kInUse;
+    }
     throw;
   }
   return db_.changes() > 0 ? DeleteResult::kDeleted : DeleteResult::kNotFound;
