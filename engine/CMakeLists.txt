@@ -4,7 +4,7 @@ file(GLOB_RECURSE ENGINE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/plant/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/control/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sysid/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/signal/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/rt/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/experiments/*.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/experiments/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/jobs/*.cpp)
 add_library(shakelab_engine STATIC ${ENGINE_SOURCES})
 shakelab_module_includes(shakelab_engine engine)
 target_link_libraries(shakelab_engine PUBLIC Eigen3::Eigen PkgConfig::FFTW3 Threads::Threads)
