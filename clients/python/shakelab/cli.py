@@ -17,7 +17,6 @@ from . import uff
 from .client import DEFAULT_SIGNALS, Client
 from .errors import ProblemError, ShakeLabError
 from .helpers import acceptance_threshold, spec_at_level
-from .types import Identification, Run
 
 EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_JOB_FAILED = 0, 1, 2, 3
 

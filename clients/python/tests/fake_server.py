@@ -12,8 +12,6 @@ import base64
 import datetime as dt
 import hashlib
 import json
-import math
-import os
 import queue
 import secrets
 import socket

@@ -1,15 +1,12 @@
 """The command line (python3 -m shakelab) end to end against the real server."""
 
 import json
-import os
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 from conftest import PY_ROOT, SHORT_SPEC, run_cli, settle
 from test_uff import read_uff58

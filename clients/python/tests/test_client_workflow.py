@@ -63,11 +63,23 @@ def test_wait_progress_callback_sees_a_whole_run(server, approved_ident, short_s
     assert fracs == sorted(fracs)  # progress never goes back
 
 
-def test_run_metrics_and_signals_agree(server, completed_run):
+def test_wait_times_out_with_the_last_state(server, approved_ident, short_spec):
+    from shakelab import WaitTimeout
+
+    c = server.client()
+    run = c.start_run(short_spec.id, pace="realtime")  # 2 s of wall clock
+    with pytest.raises(WaitTimeout) as e:
+        c.wait(run, timeout_s=0.3)
+    assert isinstance(e.value, TimeoutError)
+    assert e.value.last.id == run.id and e.value.last.status in ("queued", "running")
+    assert c.wait(run, 120).status == "completed"
+
+
+def test_run_metrics_and_signals_agree(server, approved_ident, completed_run):
     c = server.client()
     run = c.get_run(completed_run.id)
     m = run["metrics"]
-    assert run["identification_id"] == c.table()["approved_identification_id"] or run["identification_id"]
+    assert run["identification_id"] == approved_ident.id  # the approved one by default
     sig = c.run_signals(run.id)
     assert isinstance(sig, Signals)
     assert sig.dt_s == pytest.approx(1e-4)
