@@ -1,0 +1,107 @@
+#pragma once
+/// @file The paper's Section 4 end to end on the simulated plant, as one library call (no file
+/// I/O, no JSON): identify without and with noise (Section 3.2), then the four FL(+TVC)
+/// scenarios (4.1) and the classical method at its first and fifth iteration (4.2).
+/// `shakelab reproduce` formats what this returns. Off-line (allocates; seconds of CPU).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "engine/control/controller_config.hpp"
+#include "engine/control/drive.hpp"
+#include "engine/plant/plant_params.hpp"
+#include "engine/signal/integration.hpp"
+#include "engine/signal/reference.hpp"
+#include "engine/sysid/identification_result.hpp"
+
+namespace shakelab::experiments {
+
+struct Section4Options {
+  plant::PlantParams plant;                      ///< Table 1
+  sysid::IdentificationSettings identification;  ///< 16 x 20 s, 0.1-100 Hz, 20 mV (3.2.1)
+  signal::RandomReferenceSpec reference;         ///< 1-80 Hz, 20 s, Hann, 25 m/s^2 peak (4.1)
+  /// Band of the drift-free integration a_ref -> v_ref, d_ref for the TVC: a little wider
+  /// than the reference band, so the Hann window's spectral spread is kept.
+  double integration_band_lo_hz = 0.5;
+  double integration_band_hi_hz = 100.0;
+  int seeds = 1;                ///< independent repetitions (reference, excitation, noise)
+  std::uint64_t base_seed = 1;  ///< seed of repetition i is base_seed + i
+  control::TvcGains gains{1.0, 0.5, 0.25};      ///< Sections 4.1-4.2
+  control::TvcGains high_gains{3.0, 2.0, 1.0};  ///< fourth set of 4.1
+  double velocity_crossover_hz = 2.0;
+  control::DriveConvolution convolution = control::DriveConvolution::kCircular;  ///< paper
+  int classical_iterations = 5;
+  double classical_gain = 0.5;
+  /// Stroke interlock: a run is stopped when |x measured| exceeds this (inside the end stops at
+  /// v0/Aw = 150.2 mm), as the real-time loop's interlock would.
+  double stroke_limit_m = 0.14;
+  /// Keep full-rate time histories of the first repetition (figures). Memory ~60 MB.
+  bool keep_histories = true;
+  /// Which scenarios to run (all by default). Names as in ScenarioOutcome::name.
+  std::vector<std::string> only;
+};
+
+enum class RunStatus { kCompleted, kAborted };
+[[nodiscard]] const char* to_string(RunStatus s) noexcept;
+
+/// Time histories of one run at the control rate (first repetition only). Index n is the
+/// sample read at t_n = n dt, before the command of cycle n.
+struct RunHistory {
+  std::vector<double> a_m_s2;   ///< true table acceleration
+  std::vector<double> x_m;      ///< true table displacement
+  std::vector<double> u_v;      ///< valve command written at cycle n
+  std::vector<double> spool_m;  ///< true spool position
+  std::vector<double> y_des_m;  ///< Eq 19's demand (FL runs; empty otherwise)
+  std::vector<double> dp_n_s;   ///< imposed Aw d(P1-P2)/dt over step n, true pressures
+};
+
+struct ScenarioOutcome {
+  std::string name;         ///< fl_no_tvc, fl_tvc, fl_tvc_noise, fl_tvc_noise_high_gains,
+                            ///< classical_iter1, classical_iter5
+  double paper_m_s2 = 0.0;  ///< the paper's figure (0 if the paper gives none)
+  /// RMS of a_ref - a over the samples run (the true acceleration: the simulator's output,
+  /// as the paper's figures are), up to the stop when aborted. One entry per repetition.
+  std::vector<double> accel_error_rms_m_s2;
+  /// Same against the measured (noisy) acceleration.
+  std::vector<double> accel_error_rms_measured_m_s2;
+  std::vector<RunStatus> status;
+  std::vector<std::string> abort_reason;  ///< "" or "stroke_limit"
+  std::vector<double> stop_time_s;        ///< time of the stop (the duration if completed)
+  std::vector<double> peak_displacement_m;
+  std::vector<double> wall_time_s;
+  RunHistory history;  ///< repetition 0, if keep_histories
+  /// The drive actually played (dp_des for FL, u for classical), repetition 0.
+  std::vector<double> drive;
+};
+
+struct HydraulicRow {
+  std::string name;                   ///< Aw, beta, Cd_Ksv_sqrt_2_rho, Cp, mp, C_sp, tau_sp
+  std::vector<double> identified;     ///< one per repetition
+  double model = 0.0;                 ///< the plant's true value
+  std::vector<double> rel_error_pct;  ///< 100 |id - model| / model
+  double paper_rel_error_pct = 0.0;   ///< Table 2
+};
+
+struct IdentificationOutcome {
+  sysid::IdentificationResult result;  ///< repetition 0
+  std::vector<HydraulicRow> hydraulics;
+  std::vector<double> wall_time_s;  ///< per repetition
+  /// Analytical responses on result.response.freq_hz (engine/plant/linear_model).
+  std::vector<std::complex<double>> af_model, frf_model, voltage_model;
+};
+
+struct Section4Result {
+  Section4Options options;
+  signal::ReferenceStats reference;  ///< repetition 0
+  std::vector<double> a_ref_m_s2;    ///< repetition 0, full rate (if keep_histories)
+  std::vector<double> d_ref_m, v_ref_m_s;
+  IdentificationOutcome noise_free;  ///< H1
+  IdentificationOutcome noisy;       ///< Hv
+  std::vector<ScenarioOutcome> scenarios;
+  double dt_s = 1e-4;
+};
+
+/// Runs everything. Throws std::invalid_argument on bad options.
+[[nodiscard]] Section4Result run_paper_section4(const Section4Options& options);
+
+}  // namespace shakelab::experiments
