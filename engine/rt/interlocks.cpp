@@ -1,0 +1,226 @@
+#include "engine/rt/interlocks.hpp"
+
+#include <bit>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace shakelab::rt {
+
+const char* to_string(TripReason r) noexcept {
+  switch (r) {
+    case TripReason::kNone:
+      return "none";
+    case TripReason::kStroke:
+      return "stroke";
+    case TripReason::kVelocity:
+      return "velocity";
+    case TripReason::kPressure:
+      return "pressure";
+    case TripReason::kSaturation:
+      return "saturation";
+    case TripReason::kRmsError:
+      return "rms_error";
+    case TripReason::kSensor:
+      return "sensor";
+    case TripReason::kDeadline:
+      return "deadline";
+    case TripReason::kOperator:
+      return "operator";
+  }
+  return "unknown";
+}
+
+const char* to_string(SensorChannel c) noexcept {
+  switch (c) {
+    case SensorChannel::kNone:
+      return "none";
+    case SensorChannel::kDisplacement:
+      return "x";
+    case SensorChannel::kAcceleration:
+      return "a";
+    case SensorChannel::kSpool:
+      return "spool";
+    case SensorChannel::kP1:
+      return "p1";
+    case SensorChannel::kP2:
+      return "p2";
+    case SensorChannel::kPs:
+      return "ps";
+    case SensorChannel::kPr:
+      return "pr";
+    case SensorChannel::kLoadCell:
+      return "load_cell";
+    case SensorChannel::kValveCmd:
+      return "valve_cmd";
+  }
+  return "unknown";
+}
+
+void InterlockLimits::validate(double end_stop_m, double dt_s) const {
+  auto bad = [](const char* what, double v, const char* rule) {
+    std::ostringstream os;
+    os << "interlocks: " << what << " = " << v << " " << rule;
+    throw std::invalid_argument(os.str());
+  };
+  auto positive = [&](const char* what, double v) {
+    if (!std::isfinite(v) || v <= 0.0) bad(what, v, "must be finite and > 0");
+  };
+  positive("dt_s", dt_s);
+  positive("stroke_limit_m", stroke_limit_m);
+  if (!(stroke_limit_m < end_stop_m)) {
+    std::ostringstream os;
+    os << "interlocks: stroke_limit_m = " << stroke_limit_m
+       << " must lie inside the end stops at +/-" << end_stop_m << " m";
+    throw std::invalid_argument(os.str());
+  }
+  positive("velocity_limit_m_s", velocity_limit_m_s);
+  positive("valve_limit_v", valve_limit_v);
+  positive("saturation_time_s", saturation_time_s);
+  positive("abort_fade_s", abort_fade_s);
+  if (!std::isfinite(pressure_min_pa) || !std::isfinite(pressure_max_pa) ||
+      !(pressure_min_pa < pressure_max_pa)) {
+    std::ostringstream os;
+    os << "interlocks: pressure_min_pa = " << pressure_min_pa
+       << " must be below pressure_max_pa = " << pressure_max_pa << ", both finite";
+    throw std::invalid_argument(os.str());
+  }
+  if (!std::isfinite(rms_abort_m_s2) || rms_abort_m_s2 < 0.0) {
+    bad("rms_abort_m_s2", rms_abort_m_s2, "must be finite and >= 0 (0 disables)");
+  }
+  if (rms_abort_m_s2 > 0.0) {
+    positive("rms_window_s", rms_window_s);
+    if (rms_window_s < dt_s) bad("rms_window_s", rms_window_s, "must cover at least one step");
+  }
+  if (frozen_cycles < 0 || frozen_cycles == 1) {
+    bad("frozen_cycles", frozen_cycles, "must be 0 (disabled) or >= 2");
+  }
+  if (deadline_miss_cycles < 0) {
+    bad("deadline_miss_cycles", deadline_miss_cycles, "must be >= 0 (0 disables)");
+  }
+}
+
+InterlockChecker::InterlockChecker(std::size_t max_window_samples)
+    : window_(std::make_unique<double[]>(max_window_samples > 0 ? max_window_samples : 1)),
+      capacity_(max_window_samples > 0 ? max_window_samples : 1) {}
+
+bool InterlockChecker::arm(const InterlockLimits& limits, double dt_s) noexcept {
+  limits_ = limits;
+  dt_s_ = dt_s;
+  const double n = limits.rms_abort_m_s2 > 0.0 ? std::round(limits.rms_window_s / dt_s) : 1.0;
+  const bool fits = n >= 1.0 && n <= static_cast<double>(capacity_);
+  window_len_ = fits ? static_cast<std::size_t>(n) : 1;
+  for (std::size_t i = 0; i < window_len_; ++i) window_[i] = 0.0;
+  window_pos_ = 0;
+  window_sum_ = 0.0;
+  saturation_cycles_ = 0;
+  // "Longer than saturation_time_s": the trip comes on the first cycle beyond it.
+  saturation_limit_cycles_ = static_cast<long>(std::floor(limits.saturation_time_s / dt_s + 1e-9));
+  frozen_x_ = frozen_a_ = 0;
+  have_last_ = false;
+  was_active_ = false;
+  return fits;
+}
+
+double InterlockChecker::rms_error_m_s2() const noexcept {
+  const double mean_sq = window_sum_ / static_cast<double>(window_len_);
+  return mean_sq > 0.0 ? std::sqrt(mean_sq) : 0.0;
+}
+
+Trip InterlockChecker::check(const io::Measurements& m, const InterlockInputs& in) noexcept {
+  // 1. Sensor sanity: a non-finite reading invalidates every check below.
+  const struct {
+    double v;
+    SensorChannel c;
+  } channels[] = {{m.x_m, SensorChannel::kDisplacement},
+                  {m.a_m_s2, SensorChannel::kAcceleration},
+                  {m.spool_m, SensorChannel::kSpool},
+                  {m.p1_pa, SensorChannel::kP1},
+                  {m.p2_pa, SensorChannel::kP2},
+                  {m.ps_pa, SensorChannel::kPs},
+                  {m.pr_pa, SensorChannel::kPr},
+                  {m.load_cell_n, SensorChannel::kLoadCell},
+                  {m.valve_cmd_v, SensorChannel::kValveCmd}};
+  for (const auto& ch : channels) {
+    if (!std::isfinite(ch.v)) return {TripReason::kSensor, ch.v, 0.0, ch.c};
+  }
+
+  // 2. Stroke, velocity, pressures: instantaneous limits.
+  if (std::abs(m.x_m) > limits_.stroke_limit_m) {
+    return {TripReason::kStroke, m.x_m, limits_.stroke_limit_m, SensorChannel::kDisplacement};
+  }
+  if (!std::isfinite(in.velocity_m_s) || std::abs(in.velocity_m_s) > limits_.velocity_limit_m_s) {
+    return {TripReason::kVelocity, in.velocity_m_s, limits_.velocity_limit_m_s,
+            SensorChannel::kNone};
+  }
+  for (const auto& [p, c] :
+       {std::pair{m.p1_pa, SensorChannel::kP1}, std::pair{m.p2_pa, SensorChannel::kP2}}) {
+    if (p > limits_.pressure_max_pa) return {TripReason::kPressure, p, limits_.pressure_max_pa, c};
+    if (p < limits_.pressure_min_pa) return {TripReason::kPressure, p, limits_.pressure_min_pa, c};
+  }
+
+  // 3. Saturation: consecutive cycles with the command at (or beyond) the valve's limit.
+  if (std::abs(in.u_v) >= limits_.valve_limit_v) {
+    if (++saturation_cycles_ > saturation_limit_cycles_) {
+      return {TripReason::kSaturation, static_cast<double>(saturation_cycles_) * dt_s_,
+              limits_.saturation_time_s, SensorChannel::kValveCmd};
+    }
+  } else {
+    saturation_cycles_ = 0;
+  }
+
+  // 4. Sliding-window RMS of the acceleration error, while the job is tracking.
+  if (limits_.rms_abort_m_s2 > 0.0 && in.tracking) {
+    const double e = in.a_ref_m_s2 - m.a_m_s2;
+    const double e2 = e * e;
+    window_sum_ += e2 - window_[window_pos_];
+    window_[window_pos_] = e2;
+    if (++window_pos_ == window_len_) {
+      // Re-sum once per window so that add/subtract rounding cannot accumulate.
+      window_pos_ = 0;
+      double s = 0.0;
+      for (std::size_t i = 0; i < window_len_; ++i) s += window_[i];
+      window_sum_ = s;
+    }
+    const double rms = rms_error_m_s2();
+    if (rms > limits_.rms_abort_m_s2) {
+      return {TripReason::kRmsError, rms, limits_.rms_abort_m_s2, SensorChannel::kAcceleration};
+    }
+  }
+
+  // 5. Frozen sensors: bit-identical readings while the drive asks for motion.
+  if (limits_.frozen_cycles > 0 && in.drive_active && was_active_ && have_last_) {
+    frozen_x_ = std::bit_cast<std::uint64_t>(m.x_m) == std::bit_cast<std::uint64_t>(last_x_)
+                    ? frozen_x_ + 1
+                    : 0;
+    frozen_a_ = std::bit_cast<std::uint64_t>(m.a_m_s2) == std::bit_cast<std::uint64_t>(last_a_)
+                    ? frozen_a_ + 1
+                    : 0;
+  } else {
+    frozen_x_ = frozen_a_ = 0;
+  }
+  last_x_ = m.x_m;
+  last_a_ = m.a_m_s2;
+  have_last_ = true;
+  was_active_ = in.drive_active;
+  if (limits_.frozen_cycles > 0) {
+    // frozen_x_ counts repeats; frozen_cycles identical readings = frozen_cycles - 1 repeats.
+    if (frozen_x_ + 1 >= limits_.frozen_cycles) {
+      return {TripReason::kSensor, static_cast<double>(frozen_x_ + 1),
+              static_cast<double>(limits_.frozen_cycles), SensorChannel::kDisplacement};
+    }
+    if (frozen_a_ + 1 >= limits_.frozen_cycles) {
+      return {TripReason::kSensor, static_cast<double>(frozen_a_ + 1),
+              static_cast<double>(limits_.frozen_cycles), SensorChannel::kAcceleration};
+    }
+  }
+
+  // 6. The loop's own deadline.
+  if (limits_.deadline_miss_cycles > 0 && in.overrun_streak > limits_.deadline_miss_cycles) {
+    return {TripReason::kDeadline, static_cast<double>(in.overrun_streak),
+            static_cast<double>(limits_.deadline_miss_cycles), SensorChannel::kNone};
+  }
+  return {};
+}
+
+}  // namespace shakelab::rt

@@ -1,0 +1,155 @@
+#include "engine/rt/job.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+namespace shakelab::rt {
+
+const char* to_string(JobKind k) noexcept {
+  return k == JobKind::kIdentification ? "identification" : "run";
+}
+
+const char* to_string(JobStatus s) noexcept {
+  switch (s) {
+    case JobStatus::kPending:
+      return "pending";
+    case JobStatus::kCompleted:
+      return "completed";
+    case JobStatus::kAborted:
+      return "aborted";
+    case JobStatus::kFailed:
+      return "failed";
+    case JobStatus::kRefused:
+      return "refused";
+  }
+  return "unknown";
+}
+
+double level_db_to_scale(double level_db) {
+  if (!std::isfinite(level_db) || std::abs(level_db) > 60.0) {
+    std::ostringstream os;
+    os << "level_db = " << level_db << " must be finite and within +/-60 dB";
+    throw std::invalid_argument(os.str());
+  }
+  return std::pow(10.0, level_db / 20.0);
+}
+
+void SettleParams::validate() const {
+  const struct {
+    const char* name;
+    double v;
+  } fields[] = {{"kp_v_m", kp_v_m},
+                {"kv_v_m_s", kv_v_m_s},
+                {"ka_v_m_s2", ka_v_m_s2},
+                {"rest_displacement_m", rest_displacement_m},
+                {"rest_velocity_m_s", rest_velocity_m_s},
+                {"rest_hold_s", rest_hold_s},
+                {"centering_timeout_s", centering_timeout_s},
+                {"sensor_null_ramp_s", sensor_null_ramp_s}};
+  for (const auto& f : fields) {
+    if (!std::isfinite(f.v) || f.v < 0.0) {
+      std::ostringstream os;
+      os << "settle: " << f.name << " = " << f.v << " must be finite and >= 0";
+      throw std::invalid_argument(os.str());
+    }
+  }
+}
+
+void Recording::trim() {
+  for (auto* v : {&t, &aref, &a, &err, &x, &dp, &ysp, &u, &p1, &p2, &load_cell}) {
+    if (!v->empty()) v->resize(samples);
+    v->shrink_to_fit();
+  }
+}
+
+std::size_t Job::max_cycles(double dt_s) const {
+  const double settle_s =
+      limits.abort_fade_s + settle.centering_timeout_s + 2.0 * settle.sensor_null_ramp_s;
+  return setpoints.size() + static_cast<std::size_t>(std::ceil(settle_s / dt_s)) + 2;
+}
+
+void Job::prepare(double dt_s, double end_stop_m) {
+  auto fail = [](const std::string& msg) { throw std::invalid_argument("job: " + msg); };
+  if (!std::isfinite(dt_s) || dt_s <= 0.0) {
+    std::ostringstream os;
+    os << "dt_s = " << dt_s << " must be finite and > 0";
+    fail(os.str());
+  }
+  if (id == 0) fail("id 0 is reserved for 'no job'");
+  if (!controller) fail("no controller");
+  if (setpoints.empty()) fail("no setpoints");
+  if (!std::isfinite(level_scale) || level_scale < 0.0) {
+    std::ostringstream os;
+    os << "level_scale = " << level_scale << " must be finite and >= 0";
+    fail(os.str());
+  }
+  const double duration_s = static_cast<double>(setpoints.size()) * dt_s;
+  if (!std::isfinite(fade_in_s) || !std::isfinite(fade_out_s) || fade_in_s < 0.0 ||
+      fade_out_s < 0.0 || fade_in_s + fade_out_s > duration_s + 1e-12) {
+    std::ostringstream os;
+    os << "fade_in_s = " << fade_in_s << " and fade_out_s = " << fade_out_s
+       << " must be >= 0 and together fit the job's " << duration_s << " s";
+    fail(os.str());
+  }
+  if (!std::isfinite(piston_area_m2) || piston_area_m2 <= 0.0) {
+    std::ostringstream os;
+    os << "piston_area_m2 = " << piston_area_m2 << " must be finite and > 0";
+    fail(os.str());
+  }
+  if (!std::isfinite(velocity_crossover_hz) || velocity_crossover_hz <= 0.0 ||
+      velocity_crossover_hz * dt_s > 0.01) {
+    std::ostringstream os;
+    os << "velocity_crossover_hz = " << velocity_crossover_hz
+       << " must be > 0 and well below the control rate " << 1.0 / dt_s << " Hz";
+    fail(os.str());
+  }
+  for (std::size_t i = 0; i < setpoints.size(); ++i) {
+    const auto& s = setpoints[i];
+    if (!std::isfinite(s.a_ref_m_s2) || !std::isfinite(s.d_ref_m) || !std::isfinite(s.v_ref_m_s) ||
+        !std::isfinite(s.dp_des_n_s) || !std::isfinite(s.u_ff_v)) {
+      std::ostringstream os;
+      os << "setpoint " << i << " is not finite (a_ref " << s.a_ref_m_s2 << ", d_ref " << s.d_ref_m
+         << ", v_ref " << s.v_ref_m_s << ", dp_des " << s.dp_des_n_s << ", u_ff " << s.u_ff_v
+         << ")";
+      fail(os.str());
+    }
+  }
+  limits.validate(end_stop_m, dt_s);
+  settle.validate();
+
+  const std::size_t n = max_cycles(dt_s);
+  Recording& r = recording;
+  for (auto* v : {&r.t, &r.aref, &r.a, &r.err, &r.x, &r.dp, &r.ysp, &r.u}) v->assign(n, 0.0);
+  for (auto* v : {&r.p1, &r.p2, &r.load_cell}) {
+    if (kind == JobKind::kIdentification) {
+      v->assign(n, 0.0);
+    } else {
+      v->clear();
+    }
+  }
+  r.samples = 0;
+  status = JobStatus::kPending;
+  abort = AbortInfo{};
+  samples_executed = 0;
+  cycles_executed = 0;
+}
+
+double Job::envelope(std::size_t n, double dt_s) const noexcept {
+  const std::size_t total = setpoints.size();
+  if (n >= total) return 0.0;
+  double w = level_scale;
+  const double t_in = static_cast<double>(n) * dt_s;
+  if (fade_in_s > 0.0 && t_in < fade_in_s) {
+    w *= 0.5 * (1.0 - std::cos(std::numbers::pi * t_in / fade_in_s));
+  }
+  // Mirror of the fade-in: the last setpoint sits at t_out = 0.
+  const double t_out = static_cast<double>(total - 1 - n) * dt_s;
+  if (fade_out_s > 0.0 && t_out < fade_out_s) {
+    w *= 0.5 * (1.0 - std::cos(std::numbers::pi * t_out / fade_out_s));
+  }
+  return w;
+}
+
+}  // namespace shakelab::rt

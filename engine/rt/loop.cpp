@@ -1,0 +1,379 @@
+#include "engine/rt/loop.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+
+#include <cerrno>
+#include <chrono>
+
+namespace shakelab::rt {
+
+const char* to_string(LoopState s) noexcept {
+  switch (s) {
+    case LoopState::kIdle:
+      return "idle";
+    case LoopState::kRunning:
+      return "running";
+    case LoopState::kFading:
+      return "fading";
+    case LoopState::kFault:
+      return "fault";
+  }
+  return "unknown";
+}
+
+namespace {
+
+double seconds_between(std::int64_t t0_ns, std::int64_t t1_ns) noexcept {
+  return static_cast<double>(t1_ns - t0_ns) * 1e-9;
+}
+
+// A hardware table is always paced by the wall clock; fast pacing exists for simulation.
+bool pacing_allowed(const io::Plant& plant, Pacing p) noexcept {
+  return !(plant.kind() == io::PlantKind::kHardware && p == Pacing::kFast);
+}
+
+LoopEvent finished_event(const Job& j) noexcept {
+  LoopEvent e;
+  e.type = LoopEventType::kJobFinished;
+  e.job_id = j.id;
+  e.status = j.status;
+  e.t_s = j.recording.samples > 0 ? j.recording.t[j.recording.samples - 1] : 0.0;
+  e.reason = j.abort.trip.reason;
+  e.channel = j.abort.trip.channel;
+  e.value = j.abort.trip.value;
+  e.limit = j.abort.trip.limit;
+  return e;
+}
+
+}  // namespace
+
+Loop::Loop(io::Plant& plant, const LoopConfig& config)
+    : plant_(plant),
+      config_(config),
+      mailbox_(config.command_capacity, config.return_capacity),
+      telemetry_(config.telemetry_capacity),
+      events_(config.event_capacity),
+      runner_(config.max_rms_window_samples),
+      pacer_(plant.dt_s(), config.spin_s) {}
+
+Loop::~Loop() {
+  stop();
+  for (std::size_t i = 0; i < pending_count_; ++i) delete pending_returns_[i];
+  pending_count_ = 0;
+  Job* j = nullptr;
+  while (mailbox_.finished.try_pop(j)) delete j;
+  Command c;
+  while (mailbox_.commands.try_pop(c)) delete c.job;
+}
+
+RtPrivileges Loop::start() {
+  if (thread_.joinable()) return privileges_;
+  privileges_ = RtPrivileges{};
+  if (config_.lock_memory) {
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
+      privileges_.memory_locked = true;
+    } else {
+      privileges_.mlock_errno = errno;
+    }
+  }
+  stop_requested_ = false;
+  thread_ = std::thread([this] { thread_main(); });
+  if (config_.sched_priority > 0) {
+    sched_param sp{};
+    sp.sched_priority = config_.sched_priority;
+    const int rc = pthread_setschedparam(thread_.native_handle(), SCHED_FIFO, &sp);
+    privileges_.sched_fifo = rc == 0;
+    privileges_.sched_errno = rc;
+  }
+  return privileges_;
+}
+
+void Loop::stop() {
+  if (!thread_.joinable()) return;
+  while (!send(Command{CommandType::kStop, nullptr, 0, 0, 0})) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  thread_.join();
+  // The thread is gone: its side of the rings is ours now.
+  for (std::size_t i = 0; i < pending_count_; ++i) {
+    if (!mailbox_.finished.try_push(pending_returns_[i])) delete pending_returns_[i];
+  }
+  pending_count_ = 0;
+}
+
+bool Loop::send(const Command& c) {
+  std::lock_guard<std::mutex> lock(producer_mutex_);
+  if (!mailbox_.commands.try_push(c)) return false;
+  mailbox_.notify();
+  return true;
+}
+
+bool Loop::submit(std::unique_ptr<Job>& job) {
+  if (!job) return false;
+  if (!send(Command{CommandType::kStartJob, job.get(), 0, 0, 0})) return false;
+  (void)job.release();  // the loop owns it now
+  return true;
+}
+
+bool Loop::abort() { return send(Command{CommandType::kAbort, nullptr, 0, 0, 0}); }
+
+bool Loop::set_tvc_gains(double kd, double kv, double ka) {
+  return send(Command{CommandType::kSetGains, nullptr, kd, kv, ka});
+}
+
+bool Loop::reset_fault() { return send(Command{CommandType::kResetFault, nullptr, 0, 0, 0}); }
+
+std::unique_ptr<Job> Loop::take_finished() {
+  std::lock_guard<std::mutex> lock(consumer_mutex_);
+  Job* j = nullptr;
+  if (!mailbox_.finished.try_pop(j)) return nullptr;
+  return std::unique_ptr<Job>(j);
+}
+
+void Loop::emit(const LoopEvent& e) noexcept {
+  if (!events_.try_push(e)) events_dropped_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void Loop::give_back(Job* job) noexcept {
+  if (job == nullptr) return;
+  flush_returns();
+  if (pending_count_ == 0 && mailbox_.finished.try_push(job)) return;
+  if (pending_count_ < kMaxPendingReturns) {
+    pending_returns_[pending_count_++] = job;
+    return;
+  }
+  // The owner has stopped collecting jobs: freeing here is not real-time safe, but keeping
+  // memory forever is worse. Counted so the server can report it.
+  delete job;
+  freed_on_loop_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void Loop::flush_returns() noexcept {
+  std::size_t sent = 0;
+  while (sent < pending_count_ && mailbox_.finished.try_push(pending_returns_[sent])) ++sent;
+  if (sent == 0) return;
+  for (std::size_t i = sent; i < pending_count_; ++i)
+    pending_returns_[i - sent] = pending_returns_[i];
+  pending_count_ -= sent;
+}
+
+void Loop::start_job(Job* job) noexcept {
+  if (job == nullptr) return;
+  LoopEvent e;
+  e.job_id = job->id;
+  e.t_s = plant_t_.load(std::memory_order_relaxed);
+  const Pacing pacing = job->pacing.value_or(config_.pacing);
+  if (state_.load(std::memory_order_relaxed) == LoopState::kFault ||
+      !pacing_allowed(plant_, pacing)) {
+    job->status = JobStatus::kRefused;
+    e.type = LoopEventType::kStartRefused;
+    e.status = job->status;
+    emit(e);
+    give_back(job);
+    return;
+  }
+  bool ok = true;
+  if (job->on_start) {
+    try {
+      job->on_start(plant_);
+    } catch (...) {
+      ok = false;  // exceptions never cross the loop: the job fails instead
+    }
+  }
+  if (!ok || !runner_.begin(*job, plant_.dt_s())) {
+    job->status = JobStatus::kFailed;
+    emit(finished_event(*job));
+    give_back(job);
+    return;
+  }
+  paced_ = false;  // on_start may have taken any time: re-base the deadlines
+  progress_.store(0.0, std::memory_order_relaxed);
+  job_id_.store(job->id, std::memory_order_release);
+  state_.store(LoopState::kRunning, std::memory_order_release);
+  e.type = LoopEventType::kJobStarted;
+  e.status = JobStatus::kPending;
+  emit(e);
+}
+
+void Loop::finish_job() noexcept {
+  Job* job = runner_.job();
+  runner_.release();
+  if (job == nullptr) return;
+  emit(finished_event(*job));
+  const bool fault =
+      job->status == JobStatus::kAborted && job->abort.trip.reason != TripReason::kOperator;
+  job_id_.store(0, std::memory_order_release);
+  state_.store(fault ? LoopState::kFault : LoopState::kIdle, std::memory_order_release);
+  give_back(job);
+}
+
+void Loop::handle_idle_command(const Command& c) noexcept {
+  switch (c.type) {
+    case CommandType::kStartJob:
+      start_job(c.job);
+      break;
+    case CommandType::kResetFault:
+      if (state_.load(std::memory_order_relaxed) == LoopState::kFault) {
+        state_.store(LoopState::kIdle, std::memory_order_release);
+        LoopEvent e;
+        e.type = LoopEventType::kFaultCleared;
+        e.t_s = plant_t_.load(std::memory_order_relaxed);
+        emit(e);
+      }
+      break;
+    case CommandType::kStop:
+      stop_requested_ = true;
+      break;
+    case CommandType::kAbort:
+    case CommandType::kSetGains:
+      break;  // nothing to abort or tune
+  }
+}
+
+void Loop::handle_busy_command(const Command& c) noexcept {
+  LoopEvent e;
+  e.job_id = job_id_.load(std::memory_order_relaxed);
+  e.t_s = plant_t_.load(std::memory_order_relaxed);
+  switch (c.type) {
+    case CommandType::kStartJob:
+      // One job at a time: the newcomer goes straight back, refused.
+      if (c.job != nullptr) {
+        c.job->status = JobStatus::kRefused;
+        e.type = LoopEventType::kStartRefused;
+        e.job_id = c.job->id;
+        e.status = JobStatus::kRefused;
+        emit(e);
+        give_back(c.job);
+      }
+      break;
+    case CommandType::kAbort:
+      runner_.request_abort();
+      break;
+    case CommandType::kSetGains:
+      runner_.set_tvc_gains(c.kd, c.kv, c.ka);
+      e.type = LoopEventType::kGainsApplied;
+      e.value = c.kd;
+      emit(e);
+      break;
+    case CommandType::kResetFault:
+      e.type = LoopEventType::kResetRefused;
+      emit(e);
+      break;
+    case CommandType::kStop:
+      // Stopping mid-job still takes the safe path: abort, settle, then leave.
+      stop_requested_ = true;
+      runner_.request_abort();
+      break;
+  }
+}
+
+void Loop::run_cycle(Pacing pacing) noexcept {
+  const bool paced = pacing == Pacing::kRealtime;
+  double lateness_s = -1.0;
+  if (paced) {
+    if (!paced_) {
+      pacer_.resync();
+      paced_ = true;
+    }
+    lateness_s = pacer_.wait();
+  } else {
+    paced_ = false;
+  }
+  const std::int64_t t0 = Pacer::now_ns();
+  const TelemetryOut out{&telemetry_, &telemetry_dropped_};
+  CycleReport report;
+  if (runner_.job() != nullptr) {
+    report = runner_.step(plant_, paced ? pacer_.overrun_streak() : 0, out);
+  } else {
+    const bool hold =
+        config_.idle_hold && state_.load(std::memory_order_relaxed) != LoopState::kFault;
+    runner_.idle_step(plant_, config_.idle_settle, hold,
+                      config_.idle_telemetry ? out : TelemetryOut{});
+  }
+  const std::int64_t t1 = Pacer::now_ns();
+  const bool overrun = paced && pacer_.end_cycle();
+  stats_.record_cycle(seconds_between(t0, t1), lateness_s, overrun);
+  plant_t_.store(plant_.read().t_s, std::memory_order_relaxed);
+
+  if (runner_.job() == nullptr) return;
+  Job& j = *runner_.job();
+  progress_.store(runner_.progress(), std::memory_order_relaxed);
+  if (report.tripped_now) {
+    LoopEvent e;
+    e.type = LoopEventType::kInterlockTrip;
+    e.job_id = j.id;
+    e.t_s = j.abort.t_s;
+    e.reason = j.abort.trip.reason;
+    e.channel = j.abort.trip.channel;
+    e.value = j.abort.trip.value;
+    e.limit = j.abort.trip.limit;
+    emit(e);
+    state_.store(LoopState::kFading, std::memory_order_release);
+  }
+  if (report.finished) finish_job();
+}
+
+void Loop::thread_main() noexcept {
+  paced_ = false;
+  Command c;
+  for (;;) {
+    flush_returns();
+    if (runner_.job() == nullptr) {
+      while (runner_.job() == nullptr && mailbox_.commands.try_pop(c)) handle_idle_command(c);
+      if (runner_.job() != nullptr) continue;
+      if (stop_requested_) break;
+      if (config_.pacing == Pacing::kRealtime) {
+        run_cycle(Pacing::kRealtime);  // idle hold, paced
+      } else {
+        paced_ = false;
+        // Sleep until a command arrives: no spinning while idle in fast pacing.
+        const std::uint32_t seen = mailbox_.wake.load(std::memory_order_acquire);
+        if (mailbox_.commands.empty_approx()) mailbox_.wake.wait(seen, std::memory_order_acquire);
+      }
+      continue;
+    }
+    while (runner_.job() != nullptr && mailbox_.commands.try_pop(c)) handle_busy_command(c);
+    run_cycle(runner_.job()->pacing.value_or(config_.pacing));
+  }
+  // Jobs still queued behind the stop command go back unstarted.
+  while (mailbox_.commands.try_pop(c)) {
+    if (c.type == CommandType::kStartJob && c.job != nullptr) {
+      c.job->status = JobStatus::kRefused;
+      give_back(c.job);
+    }
+  }
+  flush_returns();
+}
+
+JobStatus run_blocking(io::Plant& plant, Job& job, const LoopConfig& config,
+                       const std::atomic<bool>* abort, LoopStats* stats) {
+  const Pacing pacing = job.pacing.value_or(config.pacing);
+  if (!pacing_allowed(plant, pacing)) {
+    job.status = JobStatus::kRefused;
+    return job.status;
+  }
+  if (job.on_start) job.on_start(plant);
+  JobRunner runner(config.max_rms_window_samples);
+  if (!runner.begin(job, plant.dt_s())) return job.status;
+  LoopStats local;
+  LoopStats& st = stats != nullptr ? *stats : local;
+  const bool paced = pacing == Pacing::kRealtime;
+  Pacer pacer(plant.dt_s(), config.spin_s);
+  const TelemetryOut out{};
+  for (;;) {
+    if (abort != nullptr && abort->load(std::memory_order_relaxed)) runner.request_abort();
+    const double lateness_s = paced ? pacer.wait() : -1.0;
+    const std::int64_t t0 = Pacer::now_ns();
+    const CycleReport report = runner.step(plant, paced ? pacer.overrun_streak() : 0, out);
+    const std::int64_t t1 = Pacer::now_ns();
+    const bool overrun = paced && pacer.end_cycle();
+    st.record_cycle(seconds_between(t0, t1), lateness_s, overrun);
+    if (report.finished) break;
+  }
+  job.recording.trim();
+  return job.status;
+}
+
+}  // namespace shakelab::rt

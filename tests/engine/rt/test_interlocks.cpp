@@ -1,0 +1,188 @@
+// The checker in isolation: each limit at its boundary, and the validation of limits.
+#include "engine/rt/interlocks.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace shakelab::rt {
+namespace {
+
+constexpr double kDt = 1e-4;
+
+io::Measurements at_rest() {
+  io::Measurements m;
+  m.p1_pa = m.p2_pa = 14e6;
+  m.ps_pa = 28e6;
+  return m;
+}
+
+InterlockLimits limits() {
+  InterlockLimits l;
+  l.frozen_cycles = 0;
+  return l;
+}
+
+TEST(InterlockChecker, QuietTableDoesNotTrip) {
+  InterlockChecker c(10000);
+  ASSERT_TRUE(c.arm(limits(), kDt));
+  for (int i = 0; i < 1000; ++i) EXPECT_FALSE(c.check(at_rest(), {}).tripped());
+}
+
+TEST(InterlockChecker, StrokeVelocityAndPressureTripJustBeyondTheirLimits) {
+  InterlockChecker c(10000);
+  const InterlockLimits l = limits();
+  c.arm(l, kDt);
+  io::Measurements m = at_rest();
+  m.x_m = -l.stroke_limit_m;
+  EXPECT_FALSE(c.check(m, {}).tripped()) << "at the limit is still inside";
+  m.x_m = -l.stroke_limit_m * 1.001;
+  Trip t = c.check(m, {});
+  EXPECT_EQ(t.reason, TripReason::kStroke);
+  EXPECT_DOUBLE_EQ(t.value, m.x_m);
+  EXPECT_DOUBLE_EQ(t.limit, l.stroke_limit_m);
+
+  InterlockInputs in;
+  in.velocity_m_s = 1.001 * l.velocity_limit_m_s;
+  EXPECT_EQ(c.check(at_rest(), in).reason, TripReason::kVelocity);
+  in.velocity_m_s = 0.999 * l.velocity_limit_m_s;
+  EXPECT_FALSE(c.check(at_rest(), in).tripped());
+
+  m = at_rest();
+  m.p2_pa = l.pressure_max_pa + 1.0;
+  t = c.check(m, {});
+  EXPECT_EQ(t.reason, TripReason::kPressure);
+  EXPECT_EQ(t.channel, SensorChannel::kP2);
+  m = at_rest();
+  m.p1_pa = l.pressure_min_pa - 1.0;
+  t = c.check(m, {});
+  EXPECT_EQ(t.reason, TripReason::kPressure);
+  EXPECT_DOUBLE_EQ(t.limit, l.pressure_min_pa);
+}
+
+TEST(InterlockChecker, SaturationTripsOnTheFirstCycleLongerThanTheLimit) {
+  InterlockChecker c(10000);
+  InterlockLimits l = limits();
+  l.saturation_time_s = 0.01;  // 100 cycles
+  c.arm(l, kDt);
+  InterlockInputs in;
+  in.u_v = -l.valve_limit_v;
+  for (int i = 0; i < 100; ++i) ASSERT_FALSE(c.check(at_rest(), in).tripped()) << i;
+  const Trip t = c.check(at_rest(), in);
+  EXPECT_EQ(t.reason, TripReason::kSaturation);
+  EXPECT_NEAR(t.value, 0.0101, 1e-12);
+  // One unsaturated cycle restarts the count.
+  c.arm(l, kDt);
+  for (int i = 0; i < 99; ++i) (void)c.check(at_rest(), in);
+  in.u_v = 9.9;
+  (void)c.check(at_rest(), in);
+  in.u_v = 10.0;
+  for (int i = 0; i < 100; ++i) ASSERT_FALSE(c.check(at_rest(), in).tripped()) << i;
+}
+
+TEST(InterlockChecker, RmsErrorOverTheSlidingWindow) {
+  InterlockChecker c(10000);
+  InterlockLimits l = limits();
+  l.rms_window_s = 0.1;  // 1000 samples
+  l.rms_abort_m_s2 = 1.0;
+  c.arm(l, kDt);
+  InterlockInputs in;
+  in.tracking = true;
+  in.a_ref_m_s2 = 2.0;  // error 2 against a = 0: the sum passes 1000*1^2 after 250 samples
+  io::Measurements m = at_rest();
+  int n = 0;
+  while (!c.check(m, in).tripped() && n < 2000) ++n;
+  EXPECT_EQ(n, 250);
+  EXPECT_NEAR(c.rms_error_m_s2(), std::sqrt(251.0 * 4.0 / 1000.0), 1e-12);
+
+  // A steady error of 0.9 never trips, however long, and the window's RMS equals it.
+  c.arm(l, kDt);
+  in.a_ref_m_s2 = 0.9;
+  for (int i = 0; i < 5000; ++i) ASSERT_FALSE(c.check(m, in).tripped());
+  EXPECT_NEAR(c.rms_error_m_s2(), 0.9, 1e-12);
+  // Not tracking (settle phases): the error is not checked.
+  in.a_ref_m_s2 = 100.0;
+  in.tracking = false;
+  EXPECT_FALSE(c.check(m, in).tripped());
+}
+
+TEST(InterlockChecker, NonFiniteMeasurementIsASensorTrip) {
+  InterlockChecker c(100);
+  c.arm(limits(), kDt);
+  io::Measurements m = at_rest();
+  m.spool_m = std::numeric_limits<double>::infinity();
+  Trip t = c.check(m, {});
+  EXPECT_EQ(t.reason, TripReason::kSensor);
+  EXPECT_EQ(t.channel, SensorChannel::kSpool);
+  m = at_rest();
+  m.a_m_s2 = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(c.check(m, {}).channel, SensorChannel::kAcceleration);
+}
+
+TEST(InterlockChecker, FrozenSignalTripsOnlyWhileTheDriveIsActive) {
+  InterlockChecker c(100);
+  InterlockLimits l = limits();
+  l.frozen_cycles = 50;
+  c.arm(l, kDt);
+  io::Measurements m = at_rest();
+  InterlockInputs in;
+  in.drive_active = false;
+  for (int i = 0; i < 500; ++i) ASSERT_FALSE(c.check(m, in).tripped()) << "drive idle";
+  in.drive_active = true;
+  int n = 0;
+  Trip t;
+  while (!(t = c.check(m, in)).tripped() && n < 1000) {
+    m.a_m_s2 = 1e-3 * n;  // a moves, x stays bit-identical
+    ++n;
+  }
+  EXPECT_EQ(t.reason, TripReason::kSensor);
+  EXPECT_EQ(t.channel, SensorChannel::kDisplacement);
+  EXPECT_EQ(n, 49) << "50 identical readings: the first plus 49 repeats";
+}
+
+TEST(InterlockChecker, DeadlineTripsBeyondTheConfiguredStreak) {
+  InterlockChecker c(100);
+  InterlockLimits l = limits();
+  l.deadline_miss_cycles = 10;
+  c.arm(l, kDt);
+  InterlockInputs in;
+  in.overrun_streak = 10;
+  EXPECT_FALSE(c.check(at_rest(), in).tripped());
+  in.overrun_streak = 11;
+  EXPECT_EQ(c.check(at_rest(), in).reason, TripReason::kDeadline);
+}
+
+TEST(InterlockChecker, WindowLargerThanPreallocatedIsRefused) {
+  InterlockChecker c(100);
+  InterlockLimits l = limits();
+  l.rms_abort_m_s2 = 1.0;
+  l.rms_window_s = 0.5;  // 5000 samples > 100
+  EXPECT_FALSE(c.arm(l, kDt));
+}
+
+TEST(InterlockLimits, ValidationNamesTheOffendingValue) {
+  InterlockLimits l;
+  EXPECT_NO_THROW(l.validate(0.1502, kDt));
+  l.stroke_limit_m = 0.16;
+  try {
+    l.validate(0.1502, kDt);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("0.16"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("0.1502"), std::string::npos) << e.what();
+  }
+  l = InterlockLimits{};
+  l.pressure_min_pa = 4e7;
+  EXPECT_THROW(l.validate(0.1502, kDt), std::invalid_argument);
+  l = InterlockLimits{};
+  l.velocity_limit_m_s = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(l.validate(0.1502, kDt), std::invalid_argument);
+  l = InterlockLimits{};
+  l.frozen_cycles = 1;
+  EXPECT_THROW(l.validate(0.1502, kDt), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace shakelab::rt
