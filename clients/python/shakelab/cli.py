@@ -298,6 +298,7 @@ def cmd_watch(c: Client, a):
     last_poll, cur_progress = 0.0, None
     seen_job, started = False, time.monotonic()
     frames = 0
+    dropped = 0  # the server reports frames lost since the previous frame; keep the total
     last_print = 0.0
 
     def threshold_of(job):
@@ -338,6 +339,7 @@ def cmd_watch(c: Client, a):
                     return EXIT_OK
             elif kind == "frame":
                 frames += 1
+                dropped += int(msg.get("dropped") or 0)
                 job = msg.get("job")
                 if job:
                     seen_job = True
@@ -359,7 +361,7 @@ def cmd_watch(c: Client, a):
                         f"x={_fmt(None if last.get('x') is None else 1e3 * last['x'], '+7.2f')} mm  "
                         f"RMS err {_fmt(rms, '.3f')}"
                         f"{'' if thr is None else f' / {thr:.3f}'} m/s² {verdict}"
-                        f"{'  dropped ' + str(msg.get('dropped')) if msg.get('dropped') else ''}")
+                        f"{'  dropped ' + str(dropped) if dropped else ''}")
                 if job:
                     frac = min(max(cur_progress or 0.0, 0.0), 1.0)
                     n = int(round(frac * 20))

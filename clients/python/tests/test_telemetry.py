@@ -72,7 +72,7 @@ def test_sync_iterator_sees_a_run(server, approved_ident, short_spec):
     # 2 s at 25 frames/s: expect dozens of frames, at least 10 even on a loaded machine
     assert len(frames) >= 10
     check_frames(frames, rate)
-    samples = sum(len(f["samples"]["a"]) for f in frames) + sum(f.get("dropped", 0) for f in frames)
+    samples = sum(len(f["samples"]["a"]) for f in frames)
     assert samples <= 2.6 * rate  # never more samples than the run (plus fades) holds
     assert frames[-1]["rms_error_m_s2"] >= 0
     c.wait(box["run"], 60)

@@ -115,7 +115,7 @@ export function mountLive(main) {
   function onFrame(m) {
     liveStats.frames++;
     liveStats.lastFrame = { seq: m.seq, t0_s: m.t0_s, n: (m.samples?.a || []).length, job: m.job };
-    if (m.dropped) liveStats.dropped = m.dropped;
+    if (m.dropped) liveStats.dropped += m.dropped; // frames lost since the previous one
     const s = m.samples || {};
     const n = (s.a || []).length;
     const key = m.job ? `${m.job.type}:${m.job.id}` : "idle";
