@@ -240,6 +240,11 @@ HydraulicEstimate identify_hydraulics(const IdentificationRecord& rec,
   h.spool_gain_m_v = csp_hat;
   h.fit_residual_rel = std::max({s1.residual_rel, s2.residual_rel, s3.residual_rel});
   h.condition_number = std::max({s1.condition, s2.condition, s3.condition});
+  if (!filter && opt.auto_lowpass_hz > 0.0 && h.fit_residual_rel > opt.auto_residual_threshold) {
+    HydraulicLsOptions again = opt;
+    again.lowpass_hz = opt.auto_lowpass_hz;
+    return identify_hydraulics(rec, known, again);
+  }
   return h;
 }
 

@@ -44,6 +44,11 @@ struct HydraulicLsOptions {
   /// the spool regressor responds to) bias plain least squares; the instrument is
   /// uncorrelated with both. 0 = plain least squares.
   int instrumental_passes = 2;
+  /// When lowpass_hz == 0 and the unfiltered fit's worst relative residual exceeds
+  /// auto_residual_threshold (a noise-free record fits to ~1e-3, a noisy one to ~1), the fit is
+  /// redone with lowpass_hz = auto_lowpass_hz. 0 disables this.
+  double auto_lowpass_hz = 50.0;
+  double auto_residual_threshold = 0.05;
 };
 
 /// Least squares of the three rows on the record. `known` supplies v0, Ps, PR only.

@@ -69,8 +69,15 @@ TEST(HydraulicLs, NoisyRecordGivesTable2LikeErrorsWithFilteringAndInstruments) {
   EXPECT_LT(rel(h.spool_gain_m_v, t.spool_gain_m_v), 0.045);
   EXPECT_LT(rel(h.spool_time_constant_s, t.spool_time_constant_s), 0.05);
   // Plain least squares on the same noisy record is far off: the filter is not cosmetic.
-  const auto raw = identify_hydraulics(rec, p, HydraulicLsOptions{});
+  HydraulicLsOptions plain;
+  plain.auto_lowpass_hz = 0.0;
+  const auto raw = identify_hydraulics(rec, p, plain);
   EXPECT_GT(rel(raw.spool_time_constant_s, t.spool_time_constant_s), 0.2);
+  EXPECT_GT(raw.fit_residual_rel, plain.auto_residual_threshold);
+  // The default options notice the poor fit and filter by themselves.
+  const auto autod = identify_hydraulics(rec, p);
+  EXPECT_LT(rel(autod.spool_time_constant_s, t.spool_time_constant_s), 0.05);
+  EXPECT_LT(rel(autod.bulk_modulus_pa, t.bulk_modulus_pa), 0.01);
 }
 
 TEST(HydraulicLs, RejectsAnInconsistentRecord) {
