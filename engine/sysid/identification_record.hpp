@@ -21,7 +21,7 @@ struct IdentificationRecord {
   void allocate(int n_blocks, std::size_t samples_per_block, double dt);
   /// Total samples allocated.
   [[nodiscard]] std::size_t size() const noexcept { return u_v.size(); }
-  /// Writes sample `index` (< size(), unchecked beyond a debug assert). RT-safe: no allocation.
+  /// Writes sample `index` (< size(), unchecked). RT-safe: no allocation.
   void store(std::size_t index, double command_v, const io::Measurements& m) noexcept {
     u_v[index] = command_v;
     a_m_s2[index] = m.a_m_s2;
