@@ -13,3 +13,5 @@ shakelab_gtest(test_rt_abort_realtime SOURCES test_abort_realtime.cpp LIBS ${RT_
   LABELS engine rt)
 shakelab_gtest(test_rt_loop_handoffs SOURCES test_loop_handoffs.cpp LIBS ${RT_LIBS}
   LABELS engine rt)
+shakelab_gtest(test_rt_sim_plant_safe_stop SOURCES test_sim_plant_safe_stop.cpp LIBS ${RT_LIBS}
+  LABELS engine rt)
