@@ -46,8 +46,7 @@ void require_identification(const sysid::IdentificationResult* ident, const char
 }  // namespace
 
 std::unique_ptr<rt::Job> build_run_job(const RunInputs& in, const KnownPlant& known,
-                                       const sysid::IdentificationResult* ident,
-                                       std::uint64_t id) {
+                                       const sysid::IdentificationResult* ident, std::uint64_t id) {
   auto job = std::make_unique<rt::Job>();
   job->kind = rt::JobKind::kRun;
   job->id = id;
@@ -67,8 +66,8 @@ std::unique_ptr<rt::Job> build_run_job(const RunInputs& in, const KnownPlant& kn
       require_identification(ident, "fl_tvc/fl");
       const auto motion =
           signal::integrate_band_limited(a, known.dt_s, in.band_lo_hz, in.band_hi_hz);
-      const auto dp = control::fl_drive(a, known.dt_s, ident->response,
-                                        convolution_of(in.controller.variant));
+      const auto dp =
+          control::fl_drive(a, known.dt_s, ident->response, convolution_of(in.controller.variant));
       job->setpoints = control::make_fl_setpoints(a, motion.velocity, motion.displacement, dp);
       const auto fl = control::FlParams::from_estimate(
           ident->hydraulics, known.chamber_volume_m3, known.supply_pressure_pa,
@@ -80,11 +79,10 @@ std::unique_ptr<rt::Job> build_run_job(const RunInputs& in, const KnownPlant& kn
     }
     case ControllerKind::kClassical: {
       require_identification(ident, "classical");
-      std::vector<double> drive =
-          in.drive_v.empty()
-              ? control::classical_initial_drive(a, known.dt_s, ident->voltage_response,
-                                                 convolution_of(in.controller.variant))
-              : in.drive_v;
+      std::vector<double> drive = in.drive_v.empty() ? control::classical_initial_drive(
+                                                           a, known.dt_s, ident->voltage_response,
+                                                           convolution_of(in.controller.variant))
+                                                     : in.drive_v;
       if (drive.size() != a.size())
         throw std::invalid_argument("classical drive and reference lengths differ");
       job->setpoints = control::make_feedforward_setpoints(a, drive);
@@ -169,7 +167,8 @@ RunMetrics run_metrics(const rt::Job& job, double dt_s) {
   const std::vector<double> a(r.a.begin(), r.a.begin() + static_cast<std::ptrdiff_t>(n));
   if (n >= 16) {
     const auto motion = signal::integrate_band_limited(a, dt_s, 0.2, std::min(200.0, 0.45 / dt_s));
-    for (double v : motion.velocity) m.peak_velocity_m_s = std::max(m.peak_velocity_m_s, std::abs(v));
+    for (double v : motion.velocity)
+      m.peak_velocity_m_s = std::max(m.peak_velocity_m_s, std::abs(v));
   }
 
   // Per-band RMS error by Parseval over the tracking phase.
@@ -190,7 +189,8 @@ RunMetrics run_metrics(const rt::Job& job, double dt_s) {
       p += (edge ? 1.0 : 2.0) * std::norm(E[k]);
     }
     // sum |e|^2 over n samples = (1/nfft) * sum over the full spectrum.
-    m.bands.push_back({b[0], b[1], std::sqrt(p / static_cast<double>(nfft) / static_cast<double>(n))});
+    m.bands.push_back(
+        {b[0], b[1], std::sqrt(p / static_cast<double>(nfft) / static_cast<double>(n))});
   }
   return m;
 }

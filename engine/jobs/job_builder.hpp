@@ -49,8 +49,7 @@ struct KnownPlant {
 /// the given drive; open loop: the drive) -> setpoints, controller, limits. `ident` is needed
 /// for every kind but open_loop. Throws std::invalid_argument on inconsistent inputs.
 std::unique_ptr<rt::Job> build_run_job(const RunInputs& in, const KnownPlant& known,
-                                       const sysid::IdentificationResult* ident,
-                                       std::uint64_t id);
+                                       const sysid::IdentificationResult* ident, std::uint64_t id);
 
 /// An identification job: the excitation of Section 3.2.1 played open loop, recording the
 /// signals the post-processing needs. The stroke interlock still applies.
@@ -76,11 +75,11 @@ struct RunMetrics {
   double accel_error_peak_m_s2 = 0.0;
   double accel_error_rms_rel = 0.0;  ///< rms(err) / rms(aref)
   double peak_displacement_m = 0.0;
-  double peak_velocity_m_s = 0.0;    ///< from the recorded displacement (central difference)
+  double peak_velocity_m_s = 0.0;  ///< from the recorded displacement (central difference)
   double peak_accel_m_s2 = 0.0;
   double reference_peak_accel_m_s2 = 0.0;
-  double duration_s = 0.0;           ///< tracking time executed
-  std::vector<BandError> bands;      ///< per-band RMS error (Parseval over the tracking phase)
+  double duration_s = 0.0;       ///< tracking time executed
+  std::vector<BandError> bands;  ///< per-band RMS error (Parseval over the tracking phase)
 };
 
 /// Metrics of the job's tracking phase. The bands are 0-1, 1-10, 10-40, 40-80, 80-200 Hz.

@@ -6,9 +6,9 @@
 #include <iostream>
 #include <thread>
 
+#include <spdlog/spdlog.h>
 #include <boost/asio/ip/address.hpp>
 #include <boost/asio/signal_set.hpp>
-#include <spdlog/spdlog.h>
 
 #include "server/app/commands.hpp"
 #include "server/app/service.hpp"
@@ -47,17 +47,16 @@ int run_serve(const ServeOptions& o) {
   if (!o.port_file.empty()) {
     std::ofstream(o.port_file) << port << "\n";
   }
-  spdlog::info("shakelab {} config={} listening on http://{}:{} database={} plant=simulated pace={}",
-               SHAKELAB_VERSION, cfg.source_file.empty() ? "(defaults)" : cfg.source_file,
-               cfg.server.bind, port, service.database_path(), cfg.server.pace);
+  spdlog::info(
+      "shakelab {} config={} listening on http://{}:{} database={} plant=simulated pace={}",
+      SHAKELAB_VERSION, cfg.source_file.empty() ? "(defaults)" : cfg.source_file, cfg.server.bind,
+      port, service.database_path(), cfg.server.pace);
   std::cout << "ShakeLab listening on http://" << cfg.server.bind << ":" << port
             << "  (database: " << service.database_path() << ")" << std::endl;
 
   boost::asio::io_context sig_ioc;
   boost::asio::signal_set signals(sig_ioc, SIGINT, SIGTERM);
-  signals.async_wait([&](auto, int sig) {
-    spdlog::info("signal {}: shutting down", sig);
-  });
+  signals.async_wait([&](auto, int sig) { spdlog::info("signal {}: shutting down", sig); });
   sig_ioc.run();
   service.stop();
   return 0;

@@ -26,6 +26,8 @@ class Service {
   void stop();
   [[nodiscard]] unsigned short port() const;
   [[nodiscard]] std::string database_path() const;
+  /// The route table, for the OpenAPI completeness test.
+  [[nodiscard]] const http::Router& router() const;
 
  private:
   struct Impl;

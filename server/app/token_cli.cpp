@@ -1,12 +1,30 @@
+#include <filesystem>
 #include <iostream>
 
 #include "server/app/commands.hpp"
+#include "server/config/config.hpp"
+#include "server/lab/tokens.hpp"
+#include "storage/archive.hpp"
 
 namespace shakelab::server {
+namespace fs = std::filesystem;
 
-int run_token_create(const TokenOptions&) {
-  std::cerr << "token create: not available yet\n";
-  return 2;
+int run_token_create(const TokenOptions& o) {
+  Config cfg = o.config_file.empty() ? Config{} : load_config(o.config_file);
+  if (o.data_dir) cfg.server.data_dir = *o.data_dir;
+  fs::create_directories(cfg.server.data_dir);
+  const auto db = (fs::path(cfg.server.data_dir) / "shakelab.db").string();
+  storage::Archive archive(db);
+  const std::string token = generate_token();
+  const auto id = archive.tokens().insert(
+      {o.name, storage::parse_role(o.role), hash_token(token), storage::now_rfc3339()});
+  archive.audit().append({0, storage::now_rfc3339(), "cli", "", "token create",
+                          "tokens/" + std::to_string(id), 201, o.role + " " + o.name});
+  // The token itself is shown once and never stored.
+  std::cout << token << std::endl;
+  std::cerr << "created " << o.role << " token '" << o.name << "' (id " << id << ") in " << db
+            << "; it is not shown again\n";
+  return 0;
 }
 
 }  // namespace shakelab::server

@@ -108,6 +108,7 @@ void read_server(Section s, ServerSettings& c) {
   s.get("body_limit_bytes", c.body_limit_bytes);
   s.get("request_timeout_s", c.request_timeout_s);
   s.get("allowed_origins", c.allowed_origins);
+  s.get("web_root", c.web_root);
   s.finish();
   if (c.port < 0 || c.port > 65535) s.fail(s.name("port"), "must be 0..65535");
   if (c.pace != "fast" && c.pace != "realtime") s.fail(s.name("pace"), "expected fast or realtime");
@@ -140,10 +141,10 @@ void read_plant(Section s, plant::PlantParams& p) {
     h.get("bearing1_pressure_pa", c.bearing1_pressure_pa);
     h.get("bearing2_pressure_pa", c.bearing2_pressure_pa);
     h.finish();
-    for (double v : {c.area_m2, c.bulk_modulus_pa, c.discharge_coeff, c.port_gradient_m,
-                     c.fluid_density_kg_m3, c.supply_pressure_pa, c.chamber_volume_m3,
-                     c.rod_mass_kg, c.spool_time_constant_s, c.spool_gain_m_v,
-                     c.valve_input_limit_v})
+    for (double v :
+         {c.area_m2, c.bulk_modulus_pa, c.discharge_coeff, c.port_gradient_m, c.fluid_density_kg_m3,
+          c.supply_pressure_pa, c.chamber_volume_m3, c.rod_mass_kg, c.spool_time_constant_s,
+          c.spool_gain_m_v, c.valve_input_limit_v})
       if (!(v > 0)) h.fail(h.name("*"), "physical parameters must be positive");
   }
   if (s.has("structure")) {

@@ -19,6 +19,7 @@ struct ServerSettings {
   std::size_t body_limit_bytes = 32u << 20;
   double request_timeout_s = 30.0;
   std::vector<std::string> allowed_origins{"http://127.0.0.1:8080", "http://localhost:8080"};
+  std::string web_root;  ///< web monitor files; "" = the source tree's clients/web
 };
 
 struct ControllerDefaults {

@@ -21,12 +21,12 @@ struct Caller {
 
 struct RequestContext {
   const Request& req;
-  std::string path;                          ///< target without the query
-  std::map<std::string, std::string> query;  ///< decoded query parameters
-  std::map<std::string, std::string> params; ///< path parameters ({id})
-  std::string remote;                        ///< peer address
+  std::string path;                           ///< target without the query
+  std::map<std::string, std::string> query;   ///< decoded query parameters
+  std::map<std::string, std::string> params;  ///< path parameters ({id})
+  std::string remote;                         ///< peer address
   Caller caller;
-  std::string route;                         ///< the matched route template, for metrics
+  std::string route;  ///< the matched route template, for metrics
 };
 
 /// Builds a JSON response with the given status.

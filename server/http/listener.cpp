@@ -3,10 +3,10 @@
 #include <chrono>
 #include <optional>
 
+#include <spdlog/spdlog.h>
 #include <boost/asio/strand.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
-#include <spdlog/spdlog.h>
 
 #include "api/problem.hpp"
 
@@ -58,9 +58,9 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       if (ec == bhttp::error::body_limit) {
         std::ostringstream d;
         d << "the request body exceeds the limit of " << opts_.body_limit_bytes << " bytes";
-        return send(problem_response(dummy, 413, "payload-too-large",
-                                     "Payload too large", d.str(), ""),
-                    true);
+        return send(
+            problem_response(dummy, 413, "payload-too-large", "Payload too large", d.str(), ""),
+            true);
       }
       if (ec == net::error::operation_aborted || ec == net::error::connection_reset) return;
       return send(problem_response(dummy, 400, "bad-request", "Bad request",
@@ -82,9 +82,9 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     if (close) sp->keep_alive(false);
     res_ = sp;
     stream_.expires_after(timeout());
-    bhttp::async_write(stream_, *sp,
-                       beast::bind_front_handler(&HttpSession::on_write, shared_from_this(),
-                                                 sp->need_eof()));
+    bhttp::async_write(
+        stream_, *sp,
+        beast::bind_front_handler(&HttpSession::on_write, shared_from_this(), sp->need_eof()));
   }
 
   void on_write(bool close, beast::error_code ec, std::size_t) {

@@ -17,8 +17,8 @@ namespace net = boost::asio;
 using tcp = net::ip::tcp;
 
 /// Takes over a connection whose request is a WebSocket upgrade.
-using UpgradeHandler =
-    std::function<void(boost::beast::tcp_stream&& stream, Request&& req, const std::string& remote)>;
+using UpgradeHandler = std::function<void(boost::beast::tcp_stream&& stream, Request&& req,
+                                          const std::string& remote)>;
 
 struct ListenerOptions {
   std::size_t body_limit_bytes = 32u << 20;

@@ -2,8 +2,8 @@
 
 #include <sstream>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include "api/problem.hpp"
 
@@ -21,16 +21,20 @@ std::vector<std::string> split_path(const std::string& path) {
 
 const char* role_name(Role r) {
   switch (r) {
-    case Role::kViewer: return "viewer";
-    case Role::kOperator: return "operator";
-    case Role::kEngineer: return "engineer";
-    default: return "none";
+    case Role::kViewer:
+      return "viewer";
+    case Role::kOperator:
+      return "operator";
+    case Role::kEngineer:
+      return "engineer";
+    default:
+      return "none";
   }
 }
 
 Response from_problem(const Request& req, const api::Problem& p) {
-  Response res = text_response(req, static_cast<bhttp::status>(p.status),
-                               api::to_json(p).dump(), "application/problem+json");
+  Response res = text_response(req, static_cast<bhttp::status>(p.status), api::to_json(p).dump(),
+                               "application/problem+json");
   return res;
 }
 
@@ -101,10 +105,14 @@ Caller Router::authenticate(const Request& req,
 Response Router::handle(const Request& req, const std::string& remote) const {
   const std::string target(req.target());
   const auto qpos = target.find('?');
-  RequestContext ctx{req, url_decode(target.substr(0, qpos), false),
+  RequestContext ctx{req,
+                     url_decode(target.substr(0, qpos), false),
                      qpos == std::string::npos ? std::map<std::string, std::string>{}
                                                : parse_query(target.substr(qpos + 1)),
-                     {}, remote, {}, "(unmatched)"};
+                     {},
+                     remote,
+                     {},
+                     "(unmatched)"};
   const std::string method(req.method_string());
   Response res;
   try {
@@ -112,16 +120,15 @@ Response Router::handle(const Request& req, const std::string& remote) const {
     const Route* r = match(method, ctx.path, ctx.params, allow);
     if (!r) {
       if (!allow.empty()) {
-        res = problem_response(req, 405, "method-not-allowed",
-                               "Method not allowed",
+        res = problem_response(req, 405, "method-not-allowed", "Method not allowed",
                                method + " is not allowed on " + ctx.path + "; allowed: " + allow,
                                ctx.path);
         res.set(bhttp::field::allow, allow);
       } else if ((method == "GET" || method == "HEAD") && fallback_ && fallback_(ctx, res)) {
         ctx.route = "(static)";
       } else {
-        res = problem_response(req, 404, "not-found", "Not found",
-                               "no resource at " + ctx.path, ctx.path);
+        res = problem_response(req, 404, "not-found", "Not found", "no resource at " + ctx.path,
+                               ctx.path);
       }
     } else {
       ctx.route = r->pattern;
@@ -134,9 +141,8 @@ Response Router::handle(const Request& req, const std::string& remote) const {
           res.set(bhttp::field::www_authenticate, "Bearer realm=\"shakelab\"");
         } else if (static_cast<int>(ctx.caller.role) < static_cast<int>(r->min_role)) {
           res = problem_response(req, 403, "forbidden", "Forbidden",
-                                 std::string("this operation needs the ") +
-                                     role_name(r->min_role) + " role; the token has " +
-                                     role_name(ctx.caller.role),
+                                 std::string("this operation needs the ") + role_name(r->min_role) +
+                                     " role; the token has " + role_name(ctx.caller.role),
                                  ctx.path);
         } else {
           res = r->handler(ctx);

@@ -18,9 +18,9 @@ using Authenticator = std::function<Caller(const std::string& bearer_token)>;
 using Observer = std::function<void(const RequestContext&, unsigned status)>;
 
 struct Route {
-  std::string method;    ///< "GET", "POST", "DELETE"
-  std::string pattern;   ///< "/api/v1/specs/{id}"
-  Role min_role;         ///< kNone: no authentication
+  std::string method;   ///< "GET", "POST", "DELETE"
+  std::string pattern;  ///< "/api/v1/specs/{id}"
+  Role min_role;        ///< kNone: no authentication
   Handler handler;
   std::vector<std::string> segments;  ///< pattern split on '/'
 };

@@ -9,8 +9,8 @@
 namespace shakelab::server::telemetry {
 
 Hub::Hub(HubSettings s) : s_(s) {
-  samples_per_frame_ =
-      std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(s_.loop_rate_hz / s_.frame_rate_hz)));
+  samples_per_frame_ = std::max<std::size_t>(
+      1, static_cast<std::size_t>(std::llround(s_.loop_rate_hz / s_.frame_rate_hz)));
   pending_.reserve(samples_per_frame_);
 }
 
@@ -89,7 +89,8 @@ void Hub::emit_frame() {
         f["type"] = "frame";
         f["seq"] = seq_;
         f["dt_s"] = dt * static_cast<double>(factor);
-        f["job"] = job_id_ ? nlohmann::json{{"type", job_type_}, {"id", job_id_}} : nlohmann::json();
+        f["job"] =
+            job_id_ ? nlohmann::json{{"type", job_type_}, {"id", job_id_}} : nlohmann::json();
         std::vector<double> cols[kSignalCount];
         std::vector<double> t;
         for (std::size_t i = 0; i < pending_.size(); ++i) {

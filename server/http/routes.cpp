@@ -1,0 +1,143 @@
+#include "server/http/routes.hpp"
+
+#include "api/json_body.hpp"
+#include "api/mapping.hpp"
+#include "api/openapi.hpp"
+#include "api/problem.hpp"
+#include "server/http/request_metrics.hpp"
+#include "server/lab/lab.hpp"
+
+namespace shakelab::server::http {
+using bhttp::status;
+using nlohmann::json;
+
+namespace {
+
+std::string q(const RequestContext& c, const char* name) {
+  auto it = c.query.find(name);
+  return it == c.query.end() ? std::string() : it->second;
+}
+
+/// A JSON request body: 415 unless the content type is JSON; an empty body is null.
+json body_of(const RequestContext& c) {
+  const auto ct = c.req.find(bhttp::field::content_type);
+  const std::string body = c.req.body();
+  if (body.empty()) return nullptr;
+  if (ct == c.req.end() || std::string(ct->value()).find("json") == std::string::npos)
+    throw api::unsupported_media_type(ct == c.req.end() ? "" : std::string(ct->value()));
+  return api::parse_body(body);
+}
+
+Response ok(const RequestContext& c, const json& j, status s = status::ok) {
+  return json_response(c.req, s, j.dump());
+}
+
+std::int64_t id_of(const RequestContext& c, const char* resource) {
+  return api::parse_id(c.params.at("id"), resource);
+}
+
+}  // namespace
+
+void register_routes(Router& r, lab::Lab& lab, RequestMetrics& metrics, std::size_t) {
+  r.add("GET", "/api/v1/health", Role::kNone, [](RequestContext& c) {
+    return ok(c, api::health_to_json(SHAKELAB_VERSION, "simulated"));
+  });
+  r.add("GET", "/api/v1/openapi.json", Role::kNone,
+        [](RequestContext& c) { return ok(c, api::openapi_document()); });
+  r.add("GET", "/api/v1/whoami", Role::kViewer, [](RequestContext& c) {
+    const char* role = c.caller.role == Role::kEngineer   ? "engineer"
+                       : c.caller.role == Role::kOperator ? "operator"
+                                                          : "viewer";
+    return ok(c, json{{"name", c.caller.name}, {"role", role}});
+  });
+  r.add("GET", "/metrics", Role::kViewer, [&lab, &metrics](RequestContext& c) {
+    return text_response(c.req, status::ok, metrics.text() + lab.metrics_text(),
+                         "text/plain; version=0.0.4");
+  });
+
+  // Table
+  r.add("GET", "/api/v1/table", Role::kViewer,
+        [&lab](RequestContext& c) { return ok(c, lab.table_json()); });
+  r.add("POST", "/api/v1/table/reset", Role::kOperator,
+        [&lab](RequestContext& c) { return ok(c, lab.reset_table(c.caller)); });
+
+  // Specs
+  r.add("POST", "/api/v1/specs", Role::kOperator, [&lab](RequestContext& c) {
+    const json body = body_of(c);
+    if (!body.is_object()) throw api::validation("/", "the specification must be a JSON object");
+    return ok(c, lab.create_spec(body, c.caller), status::created);
+  });
+  r.add("GET", "/api/v1/specs", Role::kViewer, [&lab](RequestContext& c) {
+    return ok(c, lab.specs_json(api::parse_pagination(q(c, "limit"), q(c, "offset"))));
+  });
+  r.add("GET", "/api/v1/specs/{id}", Role::kViewer,
+        [&lab](RequestContext& c) { return ok(c, lab.spec_json(id_of(c, "spec"))); });
+  r.add("DELETE", "/api/v1/specs/{id}", Role::kOperator, [&lab](RequestContext& c) {
+    lab.delete_spec(id_of(c, "spec"), c.caller);
+    Response res{status::no_content, c.req.version()};
+    res.keep_alive(c.req.keep_alive());
+    res.prepare_payload();
+    return res;
+  });
+
+  // Identifications
+  r.add("POST", "/api/v1/identifications", Role::kOperator, [&lab](RequestContext& c) {
+    return ok(c, lab.start_identification(body_of(c), c.caller), status::accepted);
+  });
+  r.add("GET", "/api/v1/identifications", Role::kViewer, [&lab](RequestContext& c) {
+    return ok(c, lab.identifications_json(api::parse_pagination(q(c, "limit"), q(c, "offset"))));
+  });
+  r.add("GET", "/api/v1/identifications/{id}", Role::kViewer, [&lab](RequestContext& c) {
+    return ok(c, lab.identification_json(id_of(c, "identification")));
+  });
+  r.add("GET", "/api/v1/identifications/{id}/frf", Role::kViewer, [&lab](RequestContext& c) {
+    const std::string d = q(c, "decimate");
+    int decimate = 1;
+    if (!d.empty()) {
+      try {
+        decimate = std::stoi(d);
+      } catch (const std::exception&) {
+        decimate = 0;
+      }
+      if (decimate < 1 || decimate > 100000)
+        throw api::validation("query.decimate", "decimate must be an integer in 1..100000");
+    }
+    return ok(c, lab.frf_json(id_of(c, "identification"), decimate));
+  });
+  r.add("POST", "/api/v1/identifications/{id}/approve", Role::kEngineer, [&lab](RequestContext& c) {
+    return ok(c, lab.approve(id_of(c, "identification"), c.caller));
+  });
+
+  // Runs
+  r.add("POST", "/api/v1/runs", Role::kOperator, [&lab](RequestContext& c) {
+    const json body = body_of(c);
+    return ok(c, lab.start_run(body, c.caller), status::accepted);
+  });
+  r.add("GET", "/api/v1/runs", Role::kViewer, [&lab](RequestContext& c) {
+    std::optional<std::int64_t> spec;
+    if (auto s = q(c, "spec_id"); !s.empty()) {
+      try {
+        spec = std::stoll(s);
+      } catch (const std::exception&) {
+        throw api::validation("query.spec_id", "spec_id must be an integer");
+      }
+    }
+    return ok(c, lab.runs_json(api::parse_pagination(q(c, "limit"), q(c, "offset")), spec));
+  });
+  r.add("GET", "/api/v1/runs/{id}", Role::kViewer,
+        [&lab](RequestContext& c) { return ok(c, lab.run_json(id_of(c, "run"))); });
+  r.add("GET", "/api/v1/runs/{id}/signals", Role::kViewer, [&lab](RequestContext& c) {
+    const auto id = id_of(c, "run");
+    const auto sq = api::parse_signal_query(q(c, "names"), q(c, "decimate"), q(c, "format"));
+    const auto set = lab.run_signals(id, sq.names);
+    if (sq.csv)
+      return text_response(c.req, status::ok, api::signals_to_csv(set, sq.names, sq.decimate),
+                           "text/csv");
+    return ok(c, api::signals_to_json(set, sq.names, sq.decimate));
+  });
+  r.add("POST", "/api/v1/runs/{id}/abort", Role::kOperator, [&lab](RequestContext& c) {
+    return ok(c, lab.abort_run(id_of(c, "run"), c.caller), status::accepted);
+  });
+}
+
+}  // namespace shakelab::server::http
