@@ -1,0 +1,2 @@
+shakelab_gtest(test_experiments_paper_section4 SOURCES test_paper_section4.cpp
+  LIBS shakelab_engine LABELS engine experiments)
