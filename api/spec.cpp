@@ -100,6 +100,9 @@ SineSweepReference parse_sweep(const json& body, const SpecLimits& limits) {
 RecordReference parse_record(const json& body, const SpecLimits& limits) {
   const std::string r = "/reference";
   RecordReference ref;
+  if (absent(body, r + "/format") && !absent(body, r + "/text")) {
+    fail(r + "/format", r + "/format is required (\"at2\") for a record given as text");
+  }
   const std::string format = one_of(body, r + "/format", {"samples", "at2"}, "samples");
   if (format == "at2") {
     reject_unknown_keys(body, r, {"kind", "format", "text", "scale"});

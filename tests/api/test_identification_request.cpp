@@ -1,0 +1,90 @@
+// POST /api/v1/identifications body: defaults from the settings, every validation path.
+#include <gtest/gtest.h>
+
+#include "api/identification_request.hpp"
+#include "api_test_util.hpp"
+
+namespace shakelab::api {
+namespace {
+
+using nlohmann::json;
+
+TEST(IdentificationRequest, EmptyBodyGivesDefaults) {
+  sysid::IdentificationSettings d;
+  d.blocks = 8;
+  d.estimator = sysid::Estimator::kHv;
+  const auto r = parse_identification_request(json(), d);
+  EXPECT_EQ(r.settings.blocks, 8);
+  EXPECT_EQ(r.settings.estimator, sysid::Estimator::kHv);
+  EXPECT_EQ(r.settings.band_hi_hz, 100.0);
+  EXPECT_FALSE(r.simulation_given);
+  EXPECT_FALSE(r.simulation.noise);
+  EXPECT_EQ(r.simulation.seed, 1u);
+}
+
+TEST(IdentificationRequest, ContractExampleIsRead) {
+  const auto r = parse_identification_request(
+      json::parse(R"({"blocks": 4, "block_duration_s": 2.5, "band_hz": [0.2, 90],
+                      "amplitude_v": 0.05, "estimator": "h2", "duty_cycle": 0.75,
+                      "simulation": {"noise": true, "seed": 7}})"),
+      {});
+  EXPECT_EQ(r.settings.blocks, 4);
+  EXPECT_EQ(r.settings.block_duration_s, 2.5);
+  EXPECT_EQ(r.settings.band_lo_hz, 0.2);
+  EXPECT_EQ(r.settings.band_hi_hz, 90.0);
+  EXPECT_EQ(r.settings.amplitude_v, 0.05);
+  EXPECT_EQ(r.settings.estimator, sysid::Estimator::kH2);
+  EXPECT_EQ(r.settings.duty_cycle, 0.75);
+  EXPECT_TRUE(r.simulation_given);
+  EXPECT_TRUE(r.simulation.noise);
+  EXPECT_EQ(r.simulation.seed, 7u);
+  // Normalised JSON parses back to the same request.
+  const auto again = parse_identification_request(to_json(r), {});
+  EXPECT_EQ(to_json(again), to_json(r));
+}
+
+TEST(IdentificationRequest, EveryInvalidFieldIsNamed) {
+  const struct {
+    const char* body;
+    const char* field;
+  } cases[] = {
+      {R"({"blocks": 0})", "/blocks"},
+      {R"({"blocks": 65})", "/blocks"},
+      {R"({"blocks": "16"})", "/blocks"},
+      {R"({"block_duration_s": 0})", "/block_duration_s"},
+      {R"({"block_duration_s": 120.5})", "/block_duration_s"},
+      {R"({"band_hz": [0, 100]})", "/band_hz/0"},
+      {R"({"band_hz": [1, 5000]})", "/band_hz/1"},
+      {R"({"band_hz": [100, 10]})", "/band_hz/1"},
+      {R"({"band_hz": [1]})", "/band_hz"},
+      {R"({"amplitude_v": 0})", "/amplitude_v"},
+      {R"({"amplitude_v": 1.5})", "/amplitude_v"},
+      {R"({"duty_cycle": 0})", "/duty_cycle"},
+      {R"({"duty_cycle": 1.01})", "/duty_cycle"},
+      {R"({"estimator": "h3"})", "/estimator"},
+      {R"({"coherence_floor": 1})", "/coherence_floor"},
+      {R"({"simulation": {"noise": 1}})", "/simulation/noise"},
+      {R"({"simulation": {"seed": -2}})", "/simulation/seed"},
+      {R"({"simulation": {"noisy": true}})", "/simulation/noisy"},
+      {R"({"simulation": true})", "/simulation"},
+      {R"({"bloks": 16})", "/bloks"},
+      {R"([1])", "/"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.body);
+    EXPECT_API_ERROR(parse_identification_request(json::parse(c.body), {}), 422, c.field);
+  }
+  EXPECT_NO_THROW((void)parse_identification_request(
+      json::parse(R"({"blocks": 64, "block_duration_s": 120, "amplitude_v": 1, "duty_cycle": 1})"),
+      {}));
+}
+
+TEST(IdentificationRequest, NyquistFollowsDt) {
+  IdentificationLimits l;
+  l.dt_s = 1e-3;  // Nyquist 500 Hz
+  EXPECT_API_ERROR(parse_identification_request(json::parse(R"({"band_hz": [1, 600]})"), {}, l),
+                   422, "/band_hz/1");
+}
+
+}  // namespace
+}  // namespace shakelab::api

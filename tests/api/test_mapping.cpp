@@ -1,0 +1,192 @@
+// Response mapping: views -> JSON, frf, signals JSON/CSV, query parsing, telemetry messages.
+#include <cmath>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "api/mapping.hpp"
+#include "api_test_util.hpp"
+
+namespace shakelab::api {
+namespace {
+
+using nlohmann::json;
+
+SignalSet ramp_set(std::size_t n) {
+  SignalSet s;
+  s.dt_s = 1e-4;
+  std::vector<double> a(n), aref(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    a[i] = 0.1 * static_cast<double>(i);
+    aref[i] = -1.0 / 3.0 * static_cast<double>(i);
+  }
+  s.signals = {{"aref", aref}, {"a", a}};
+  return s;
+}
+
+TEST(Signals, JsonDecimatesAndScalesDt) {
+  const auto j = signals_to_json(ramp_set(10), {"a", "t"}, 3);
+  EXPECT_DOUBLE_EQ(j.at("dt_s").get<double>(), 3e-4);
+  EXPECT_EQ(j.at("samples"), 4);  // samples 0, 3, 6, 9
+  const auto a = j.at("signals").at("a").get<std::vector<double>>();
+  ASSERT_EQ(a.size(), 4u);
+  EXPECT_DOUBLE_EQ(a[3], 0.1 * 9);
+  EXPECT_DOUBLE_EQ(j.at("signals").at("t")[2].get<double>(), 6e-4);
+  EXPECT_FALSE(j.at("signals").contains("aref"));
+  EXPECT_EQ(j.at("names"), json({"a", "t"}));
+}
+
+TEST(Signals, CsvHeaderAndExactValues) {
+  const std::string csv = signals_to_csv(ramp_set(5), {"aref", "a"}, 2);
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "t_s,aref,a");
+  std::vector<std::string> rows;
+  while (std::getline(in, line)) rows.push_back(line);
+  ASSERT_EQ(rows.size(), 3u);  // samples 0, 2, 4
+  // %.17g round-trips: the value read back equals the stored double exactly.
+  const auto comma1 = rows[1].find(',');
+  const auto comma2 = rows[1].find(',', comma1 + 1);
+  EXPECT_EQ(std::stod(rows[1].substr(comma1 + 1, comma2 - comma1 - 1)), -1.0 / 3.0 * 2);
+  EXPECT_EQ(std::stod(rows[1].substr(0, comma1)), 1e-4 * 2);
+}
+
+TEST(Signals, BadInputsThrow) {
+  SignalSet s = ramp_set(4);
+  s.signals.push_back({"x", {1.0}});
+  EXPECT_THROW((void)signals_to_json(s, {"a"}, 1), std::invalid_argument);
+  EXPECT_THROW((void)signals_to_json(ramp_set(4), {"a"}, 0), std::invalid_argument);
+  EXPECT_THROW((void)signals_to_csv(ramp_set(4), {"zz"}, 1), std::invalid_argument);
+}
+
+TEST(Signals, QueryParsing) {
+  const auto all = parse_signal_query("", "", "");
+  EXPECT_EQ(all.names, run_signal_names());
+  EXPECT_EQ(all.decimate, 1);
+  EXPECT_FALSE(all.csv);
+  const auto q = parse_signal_query("aref,a,t", "10", "csv");
+  EXPECT_EQ(q.names, (std::vector<std::string>{"aref", "a", "t"}));
+  EXPECT_EQ(q.decimate, 10);
+  EXPECT_TRUE(q.csv);
+  EXPECT_API_ERROR(parse_signal_query("aref,pressure", "", ""), 422, "query.names");
+  EXPECT_API_ERROR(parse_signal_query("", "0", ""), 422, "query.decimate");
+  EXPECT_API_ERROR(parse_signal_query("", "2x", ""), 422, "query.decimate");
+  EXPECT_API_ERROR(parse_signal_query("", "", "xml"), 422, "query.format");
+}
+
+TEST(Queries, PaginationAndIds) {
+  const auto p = parse_pagination("20", "40");
+  EXPECT_EQ(p.limit, 20);
+  EXPECT_EQ(p.offset, 40);
+  EXPECT_EQ(parse_pagination("", "").limit, 50);
+  EXPECT_API_ERROR(parse_pagination("0", ""), 422, "query.limit");
+  EXPECT_API_ERROR(parse_pagination("501", ""), 422, "query.limit");
+  EXPECT_API_ERROR(parse_pagination("", "-1"), 422, "query.offset");
+  EXPECT_EQ(parse_id("17", "run"), 17);
+  EXPECT_API_ERROR(parse_id("abc", "run"), 404, "");
+  EXPECT_API_ERROR(parse_id("0", "run"), 404, "");
+  EXPECT_API_ERROR(parse_id("99999999999999999999", "run"), 404, "");
+  const auto list = list_to_json(json::array({1, 2}), 7, p);
+  EXPECT_EQ(list.at("total"), 7);
+  EXPECT_EQ(list.at("items").size(), 2u);
+}
+
+TEST(Frf, ReImArraysDecimated) {
+  sysid::FrequencyResponse f;
+  for (int i = 0; i < 5; ++i) {
+    f.freq_hz.push_back(0.5 * i);
+    f.af.emplace_back(i, -i);
+    f.frf.emplace_back(2 * i, 1);
+    f.inv.emplace_back(0, i);
+    f.coherence.push_back(0.1 * i);
+  }
+  const auto j = frf_to_json(f, {}, 2);
+  EXPECT_EQ(j.at("freq_hz"), json({0.0, 1.0, 2.0}));
+  EXPECT_EQ(j.at("af").at("re"), json({0.0, 2.0, 4.0}));
+  EXPECT_EQ(j.at("af").at("im"), json({-0.0, -2.0, -4.0}));
+  EXPECT_EQ(j.at("if").at("im"), json({0.0, 2.0, 4.0}));
+  EXPECT_EQ(j.at("coherence").size(), 3u);
+  EXPECT_TRUE(j.at("voltage_frf").is_null());
+  EXPECT_EQ(j.at("units").at("if"), "(N/s)/(m/s^2)");
+  const auto jv = frf_to_json(f, f, 1);
+  EXPECT_EQ(jv.at("voltage_frf").at("re").size(), 5u);
+  EXPECT_THROW((void)frf_to_json(f, {}, 0), std::invalid_argument);
+}
+
+TEST(Views, RunAndIdentificationCarryContractNames) {
+  RunView r;
+  r.id = 4;
+  r.status = "completed";
+  r.spec_id = 2;
+  r.metrics = RunMetricsView{};
+  r.metrics->accel_error_rms_m_s2 = 0.123;
+  r.metrics->band_rms_error = {{1, 10, 0.05}};
+  const auto j = to_json(r);
+  EXPECT_EQ(j.at("metrics").at("accel_error_rms_m_s2"), 0.123);
+  EXPECT_EQ(j.at("metrics").at("band_rms_error_m_s2")[0].at("band_hz"), json({1.0, 10.0}));
+  EXPECT_TRUE(j.at("identification_id").is_null());
+  EXPECT_TRUE(j.at("metrics").at("acceptance_passed").is_null());
+  EXPECT_TRUE(j.at("abort_reason").is_null());
+
+  IdentificationView v;
+  v.id = 1;
+  v.status = "completed";
+  sysid::HydraulicEstimate h;
+  h.flow_gain = 1.9797e-3;
+  h.condition_number = 12.5;
+  v.hydraulics = h;
+  v.quality = sysid::IdentificationQuality{0.9, 0.98, 0.1, 100, 2};
+  v.approvals = {{"eng", "2026-12-14T16:00:00Z", std::nullopt}};
+  const auto ji = to_json(v);
+  // Table 2: 1.9797e-3 x 1.8 mm = 3.5635e-6.
+  EXPECT_NEAR(ji.at("hydraulic_parameters").at("flow_gain_normalised").get<double>(), 3.5635e-6,
+              1e-10);
+  EXPECT_EQ(ji.at("quality").at("condition_number"), 12.5);
+  EXPECT_EQ(ji.at("quality").at("band_hz"), json({0.1, 100.0}));
+  EXPECT_TRUE(ji.at("approvals")[0].at("superseded_at").is_null());
+}
+
+TEST(Views, TableAndSpec) {
+  TableView t;
+  EXPECT_TRUE(to_json(t).at("current_job").is_null());
+  t.state = "running";
+  t.current_job = CurrentJobView{{"run", 3}, 0.5, 10.0};
+  t.loop = LoopFiguresView{};
+  t.loop->overruns = 2;
+  const auto j = to_json(t);
+  EXPECT_EQ(j.at("current_job").at("type"), "run");
+  EXPECT_EQ(j.at("current_job").at("progress"), 0.5);
+  EXPECT_EQ(j.at("loop").at("overruns"), 2);
+  SpecView s;
+  s.id = 5;
+  s.spec = {{"reference", {{"kind", "record"}, {"accel_m_s2", {1, 2, 3}}}}};
+  EXPECT_EQ(to_json(s, false).at("spec").at("reference").at("samples"), 3);
+  EXPECT_EQ(to_json(s, true).at("spec").at("reference").at("accel_m_s2").size(), 3u);
+  EXPECT_EQ(to_json(s).at("status"), "created");
+}
+
+TEST(Telemetry, MessagesAndClientRate) {
+  TelemetryFrameView f;
+  f.seq = 9;
+  f.job = JobRef{"run", 2};
+  f.dropped = 3;
+  f.samples = {{"a", {1.0, 2.0}}};
+  f.state = "running";
+  const auto j = telemetry_frame(f);
+  EXPECT_EQ(j.at("type"), "frame");
+  EXPECT_EQ(j.at("dropped"), 3);
+  EXPECT_EQ(j.at("job").at("id"), 2);
+  EXPECT_EQ(j.at("samples").at("a"), json({1.0, 2.0}));
+  EXPECT_EQ(telemetry_hello(1000, 25).at("type"), "hello");
+  EXPECT_TRUE(telemetry_state("idle", std::nullopt).at("job").is_null());
+  TelemetryEventView e{"interlock_trip", JobRef{"run", 2}, "stroke", "x = 0.141 m", 3.2};
+  EXPECT_EQ(telemetry_event(e).at("reason"), "stroke");
+  EXPECT_EQ(parse_telemetry_client_message(R"({"rate_hz": 500})", 1000), 500);
+  EXPECT_API_ERROR(parse_telemetry_client_message(R"({"rate_hz": 2000})", 1000), 422, "/rate_hz");
+  EXPECT_API_ERROR(parse_telemetry_client_message(R"({"rate": 5})", 1000), 422, "/rate");
+  EXPECT_API_ERROR(parse_telemetry_client_message("{", 1000), 400, "");
+}
+
+}  // namespace
+}  // namespace shakelab::api
