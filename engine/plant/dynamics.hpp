@@ -16,8 +16,9 @@ struct ChamberFlows {
   double q2b_m3_s = 0.0;  ///< chamber 2 -> its bearing
 };
 
-/// Regularised sgn(dp)*sqrt|dp| of the orifice law: dp / (dp^2 + p_tr^2)^(1/4).
-[[nodiscard]] double orifice_root(double dp_pa, double transition_sq_pa2) noexcept;
+/// Regularised sgn(dp)*sqrt|dp| of the orifice law: exact for |dp| >= p_tr, inside a C1 odd
+/// cubic with slope 1.25/sqrt(p_tr) at 0.
+[[nodiscard]] double orifice_root(double dp_pa, double transition_pa) noexcept;
 
 /// Flows at a state (Eqs 2-3 with the y < 0 branch corrected as in model.md, Eqs 6-7).
 [[nodiscard]] ChamberFlows chamber_flows(const PlantModel& m, const PlantState& s) noexcept;
@@ -37,8 +38,8 @@ void accelerations(const PlantModel& m, const PlantState& s, double* accel_m_s2)
 void rk4_step(const PlantModel& m, PlantState& s, double u_v, double h_s) noexcept;
 
 /// RK4 substeps the hydraulic stiffness at this state requires for one m.dt_s (>= 1).
-/// The orifice law's slope is bounded by p_tr^-1/2, so the chamber-pressure eigenvalue is
-/// at most beta (g |y| p_tr^-1/2 + leakage) / V; RK4 stays inside its real-axis stability
+/// The orifice law's slope is bounded by 1.25 p_tr^-1/2, so the chamber-pressure eigenvalue is
+/// at most beta (g |y| 1.25 p_tr^-1/2 + leakage) / V; RK4 stays inside its real-axis stability
 /// limit (2.78) if h * lambda <= 2.
 [[nodiscard]] int substeps_needed(const PlantModel& m, const PlantState& s, double u_v) noexcept;
 

@@ -126,6 +126,7 @@ PlantModel make_plant_model(const PlantParams& params) {
   m.rod_damping_ns_m = h.rod_damping_ns_m;
   m.rod_mass_kg = h.rod_mass_kg;
   m.spool_tau_s = h.spool_time_constant_s;
+  m.inv_spool_tau_1_s = 1.0 / h.spool_time_constant_s;
   m.spool_gain_m_v = h.spool_gain_m_v;
   m.valve_limit_v = h.valve_input_limit_v;
   m.leak_cross = h.leak_cross_m3_s_pa;
@@ -133,7 +134,8 @@ PlantModel make_plant_model(const PlantParams& params) {
   m.leak_b2 = h.leak_bearing2_m3_s_pa;
   m.bearing1_pa = h.bearing1_pressure_pa;
   m.bearing2_pa = h.bearing2_pressure_pa;
-  m.orifice_transition_sq_pa2 = h.orifice_transition_pa * h.orifice_transition_pa;
+  m.orifice_transition_pa = h.orifice_transition_pa;
+  m.orifice_max_slope = 1.25 / std::sqrt(h.orifice_transition_pa);
   m.cavitation_pa = h.cavitation_pressure_pa;
 
   m.rail_friction_n = s.rail_friction_n;

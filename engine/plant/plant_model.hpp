@@ -42,6 +42,7 @@ struct PlantModel {
   double rod_damping_ns_m = 0.0;
   double rod_mass_kg = 0.0;
   double spool_tau_s = 0.0;
+  double inv_spool_tau_1_s = 0.0;
   double spool_gain_m_v = 0.0;
   double valve_limit_v = 0.0;
   double leak_cross = 0.0;
@@ -49,7 +50,8 @@ struct PlantModel {
   double leak_b2 = 0.0;
   double bearing1_pa = 0.0;
   double bearing2_pa = 0.0;
-  double orifice_transition_sq_pa2 = 0.0;  ///< p_tr^2
+  double orifice_transition_pa = 0.0;  ///< p_tr
+  double orifice_max_slope = 0.0;      ///< 1.25 / sqrt(p_tr), largest slope of orifice_root
   double cavitation_pa = 0.0;
 
   // Rail friction (Coulomb, smoothed).

@@ -26,10 +26,10 @@ struct HydraulicParams {
   double bearing1_pressure_pa = 0.0;   ///< PB1
   double bearing2_pressure_pa = 0.0;   ///< PB2
   // Added by the plant (issue 3): numerical/physical limits the paper leaves implicit.
-  /// Orifice laminar-transition pressure p_tr: sgn(dp)*sqrt|dp| is replaced by
-  /// dp / (dp^2 + p_tr^2)^(1/4): relative flow error (p_tr/dp)^2/4, i.e. 5e-5 at the
-  /// mid-stroke drop Ps/2 = 14 MPa and 1 % at 1 MPa. Bounds the infinite slope of sqrt at
-  /// dp = 0 so that a chamber stalled at supply or return pressure does not chatter.
+  /// Orifice laminar-transition pressure p_tr: sgn(dp)*sqrt|dp| is exact for |dp| >= p_tr
+  /// and replaced by a C1 odd cubic inside (0.7 % of Ps by default). Bounds the infinite
+  /// slope of sqrt at dp = 0 so that a chamber stalled at supply or return pressure does not
+  /// chatter in the explicit integrator.
   double orifice_transition_pa = 2.0e5;
   /// Chamber pressures are clamped at or above this (cavitation / vapour pressure), Pa.
   double cavitation_pressure_pa = 0.0;
