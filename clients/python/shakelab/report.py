@@ -53,7 +53,7 @@ def run_report(run: dict, spec: dict | None, signals, out_dir: str | Path) -> li
     out.mkdir(parents=True, exist_ok=True)
     t, dt = signals.t, signals.dt_s
     aref, a = signals["aref"], signals["a"]
-    err = signals["err"] if "err" in signals else a - aref
+    err = a - aref  # the error as labelled (a − a_ref), independent of the archive's err sign
     metrics = run.get("metrics") or {}
     acceptance = ((spec or {}).get("spec") or spec or {}).get("acceptance") or {}
     threshold = acceptance.get("accel_error_rms_m_s2")

@@ -126,7 +126,9 @@ export function mountLive(main) {
       buf.t.push(t0 + k * dt);
       buf.aref.push(s.aref ? s.aref[k] : null);
       buf.a.push(s.a[k]);
-      buf.err.push(s.err ? s.err[k] : s.a[k] - (s.aref ? s.aref[k] : 0));
+      // plotted as a − a_ref (CONTRACT.md) from the two signals themselves, whatever the sign
+      // convention of the server's own err channel
+      buf.err.push(s.aref ? s.a[k] - s.aref[k] : s.err ? s.err[k] : null);
     }
     liveStats.samples += n;
     if (buf.t.length) {

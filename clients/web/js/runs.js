@@ -110,6 +110,8 @@ export function mountRun(main, id) {
     const sig = await get(`/api/v1/runs/${id}/signals?names=aref,a,err,x,u,dp&decimate=${decimate}&format=json`);
     const s = sig.signals;
     const n = (s.a || []).length;
+    // error as a − a_ref (CONTRACT.md), computed from the two signals whatever the sign of err
+    if (s.a && s.aref) s.err = s.a.map((v, k) => v - s.aref[k]);
     const t = Array.from({ length: n }, (_, k) => k * sig.dt_s);
     const box = $("run-plots");
     box.innerHTML = `<div class="muted">archived signals, ${n} samples at ${fmt(1 / sig.dt_s, 0)} Hz (decimate ${decimate})</div>`;
