@@ -121,13 +121,14 @@ void Job::prepare(double dt_s, double end_stop_m) {
 
   const std::size_t n = max_cycles(dt_s);
   Recording& r = recording;
-  for (auto* v : {&r.t, &r.aref, &r.a, &r.err, &r.x, &r.dp, &r.ysp, &r.u}) v->assign(n, 0.0);
-  for (auto* v : {&r.p1, &r.p2, &r.load_cell}) {
-    if (kind == JobKind::kIdentification) {
-      v->assign(n, 0.0);
-    } else {
-      v->clear();
-    }
+  // An identification has no reference: 16 x 20 s would hold 77 MB of aref, err and dp zeros.
+  const bool ident = kind == JobKind::kIdentification;
+  for (auto* v : {&r.t, &r.a, &r.x, &r.ysp, &r.u}) v->assign(n, 0.0);
+  for (auto* v : {&r.aref, &r.err, &r.dp}) ident ? v->clear() : v->assign(n, 0.0);
+  for (auto* v : {&r.p1, &r.p2, &r.load_cell}) ident ? v->assign(n, 0.0) : v->clear();
+  for (auto* v :
+       {&r.t, &r.a, &r.x, &r.ysp, &r.u, &r.aref, &r.err, &r.dp, &r.p1, &r.p2, &r.load_cell}) {
+    v->shrink_to_fit();
   }
   r.samples = 0;
   status = JobStatus::kPending;

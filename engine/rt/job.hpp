@@ -74,6 +74,8 @@ struct Recording {
   std::vector<double> dp;
   std::vector<double> ysp;  ///< m, measured spool position
   std::vector<double> u;    ///< V, servovalve command written (clamped to the valve limit)
+  // aref, err and dp are kept for runs only (empty for identifications, which have no
+  // reference); the telemetry carries them either way.
   // Identification records only (empty for runs): what the post-processing needs besides u.
   std::vector<double> p1;         ///< Pa
   std::vector<double> p2;         ///< Pa

@@ -142,13 +142,15 @@ void JobRunner::record_and_publish(const io::Measurements& m, double aref, doubl
     const std::size_t i = r.samples;
     if (i < r.t.size()) {
       r.t[i] = m.t_s;
-      r.aref[i] = aref;
       r.a[i] = m.a_m_s2;
-      r.err[i] = err;
       r.x[i] = m.x_m;
-      r.dp[i] = dp_n_s_;
       r.ysp[i] = m.spool_m;
       r.u[i] = u;
+      if (i < r.aref.size()) {  // runs only
+        r.aref[i] = aref;
+        r.err[i] = err;
+        r.dp[i] = dp_n_s_;
+      }
       if (i < r.p1.size()) {
         r.p1[i] = m.p1_pa;
         r.p2[i] = m.p2_pa;

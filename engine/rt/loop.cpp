@@ -80,7 +80,9 @@ RtPrivileges Loop::start() {
   }
   stop_requested_ = false;
   thread_ = std::thread([this] { thread_main(); });
-  if (config_.sched_priority > 0) {
+  // Only a loop paced by default asks for SCHED_FIFO: a fast-paced job runs flat out, and at
+  // real-time priority it would take a whole core from the rest of the service.
+  if (config_.sched_priority > 0 && config_.pacing == Pacing::kRealtime) {
     sched_param sp{};
     sp.sched_priority = config_.sched_priority;
     const int rc = pthread_setschedparam(thread_.native_handle(), SCHED_FIFO, &sp);

@@ -26,9 +26,11 @@ enum class LoopState : std::uint8_t { kIdle, kRunning, kFading, kFault };
 [[nodiscard]] const char* to_string(LoopState s) noexcept;
 
 struct LoopConfig {
-  Pacing pacing = Pacing::kFast;           ///< default for jobs without their own
-  double spin_s = 20e-6;                   ///< realtime: busy-wait this long before each deadline
-  int sched_priority = 80;                 ///< SCHED_FIFO priority requested in start(); 0: don't
+  Pacing pacing = Pacing::kFast;  ///< default for jobs without their own
+  double spin_s = 20e-6;          ///< realtime: busy-wait this long before each deadline
+  /// SCHED_FIFO priority requested in start() when `pacing` is kRealtime (a fast-paced loop
+  /// never asks: its jobs run flat out); 0: never.
+  int sched_priority = 80;
   bool lock_memory = true;                 ///< mlockall(MCL_CURRENT | MCL_FUTURE) in start()
   std::size_t telemetry_capacity = 16384;  ///< >= 1 s at 10 kHz
   std::size_t event_capacity = 1024;
