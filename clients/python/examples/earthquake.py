@@ -94,7 +94,8 @@ def main(argv=None) -> int:
             except ValidationError as e:
                 print(f"server refused scale {scale:.4g}: {e.detail}")
                 for err in e.errors:
-                    print(f"  {err.get('field')}: {err.get('message')}")
+                    if err.get("message") != e.detail:
+                        print(f"  {err.get('field')}: {err.get('message')}")
                 if not a.auto_scale or attempt == 4:
                     return 1
                 # The server names the largest factor that fits ("scale it by at most F"); keep a

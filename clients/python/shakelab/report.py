@@ -122,6 +122,8 @@ def run_report(run: dict, spec: dict | None, signals, out_dir: str | Path) -> li
 
 
 def _bode(ax_mag, ax_ph, f, h, label, unit):
+    # Exact zeros are bins outside the identified band (the IF is band-limited): not plotted.
+    h = np.where(np.abs(h) > 0, h, np.nan)
     ax_mag.loglog(f, np.abs(h), lw=1.0, label=label)
     ax_mag.set_ylabel(f"|{label}| ({unit})" if unit else f"|{label}|")
     ax_ph.semilogx(f, np.degrees(np.angle(h)), lw=1.0)

@@ -51,7 +51,8 @@ export function bode(elMag, elPh, freq, spectra, o = {}) {
   const keep = freq.map((f, i) => (f > 0 ? i : -1)).filter((i) => i >= 0);
   const f = keep.map((i) => freq[i]);
   const mags = spectra.map((s) => keep.map((i) => Math.hypot(s.re[i], s.im[i]) || null));
-  const phs = spectra.map((s) => keep.map((i) => (Math.atan2(s.im[i], s.re[i]) * 180) / Math.PI));
+  // exact zeros are bins outside the identified band (the IF is band-limited): left out
+  const phs = spectra.map((s) => keep.map((i) => (s.re[i] === 0 && s.im[i] === 0 ? null : (Math.atan2(s.im[i], s.re[i]) * 180) / Math.PI)));
   const series = spectra.map((s) => ({ label: s.label, stroke: s.stroke }));
   const m = linePlot(elMag, series, [f, ...mags], { logX: true, logY: true, xLabel: "Hz", yLabel: o.magLabel || "|H|", sync: o.sync, height: o.height });
   const p = linePlot(elPh, series, [f, ...phs], { logX: true, xLabel: "Hz", yLabel: "phase (°)", sync: o.sync, yRange: [-180, 180], height: o.height });
