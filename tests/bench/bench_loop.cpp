@@ -71,8 +71,6 @@ void BM_CycleStep(benchmark::State& state) {
       state.ResumeTiming();
     }
   }
-  state.counters["budget_fraction"] = benchmark::Counter(
-      1e-4, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_CycleStep);
 
