@@ -140,6 +140,8 @@ void read_plant(Section s, plant::PlantParams& p) {
     h.get("leak_bearing2_m3_s_pa", c.leak_bearing2_m3_s_pa);
     h.get("bearing1_pressure_pa", c.bearing1_pressure_pa);
     h.get("bearing2_pressure_pa", c.bearing2_pressure_pa);
+    h.get("orifice_transition_pa", c.orifice_transition_pa);
+    h.get("cavitation_pressure_pa", c.cavitation_pressure_pa);
     h.finish();
     for (double v :
          {c.area_m2, c.bulk_modulus_pa, c.discharge_coeff, c.port_gradient_m, c.fluid_density_kg_m3,
@@ -156,6 +158,7 @@ void read_plant(Section s, plant::PlantParams& p) {
     st.get("storey_stiffness_n_m", c.storey_stiffness_n_m);
     st.get("modal_damping_ratio", c.modal_damping_ratio);
     st.get("rail_friction_n", c.rail_friction_n);
+    st.get("rail_friction_velocity_m_s", c.rail_friction_velocity_m_s);
     st.finish();
     if (c.storeys < 0 || c.storeys > 6) st.fail(st.name("storeys"), "must be 0..6");
     if (!(c.table_mass_kg > 0)) st.fail(st.name("table_mass_kg"), "must be positive");
