@@ -476,7 +476,7 @@ std::vector<Op> operations() {
   ops.push_back({"get",
                  "/metrics",
                  "Prometheus text: requests by route and status, jobs by state, loop figures "
-                 "(viewer token, or no token from loopback)",
+                 "(viewer token)",
                  "viewer",
                  nullptr,
                  false,
@@ -484,6 +484,22 @@ std::vector<Op> operations() {
                    {{"description", "text/plain; version=0.0.4"},
                     {"content", {{"text/plain", {{"schema", {{"type", "string"}}}}}}}}}},
                  {401, 403}});
+  ops.push_back(
+      {"get",
+       "/api/v1/whoami",
+       "the caller's token name and role (the web monitor shows Approve to engineers)",
+       "viewer",
+       nullptr,
+       false,
+       {{200,
+         json_response(
+             "caller",
+             {{"type", "object"},
+              {"required", {"name", "role"}},
+              {"properties",
+               {{"name", {{"type", "string"}}},
+                {"role", {{"type", "string"}, {"enum", {"viewer", "operator", "engineer"}}}}}}})}},
+       {401, 500}});
   ops.push_back({"get",
                  "/api/v1/table",
                  "state of the table",

@@ -35,6 +35,7 @@ TEST(OpenApi, EveryContractRouteIsDocumentedWithResponses) {
       {"GET", "/api/v1/health"},
       {"GET", "/api/v1/openapi.json"},
       {"GET", "/metrics"},
+      {"GET", "/api/v1/whoami"},
       {"GET", "/api/v1/table"},
       {"POST", "/api/v1/table/reset"},
       {"POST", "/api/v1/specs"},
