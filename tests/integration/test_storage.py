@@ -1,0 +1,62 @@
+"""The archive seen from outside: crash recovery after SIGKILL, integrity, the audit log."""
+
+import time
+
+from conftest import Server, random_spec
+
+
+def test_interrupted_run_after_a_crash(tmp_path):
+    s = Server(tmp_path / "data").start()
+    try:
+        s.identify()
+        spec = s.create_spec(random_spec(name="long", duration_s=30.0))
+        run = s.run(spec["id"], wait=False, pace="realtime")
+        s.wait_status(f"/api/v1/runs/{run['id']}", {"running"})
+        time.sleep(0.3)
+        s.crash()
+
+        # The database was left by a killed process; it opens and recovers on restart.
+        s.start()
+        got = s.get(f"/api/v1/runs/{run['id']}").json()
+        assert got["status"] == "interrupted", got
+        reason = got.get("error") or got.get("abort_detail") or ""
+        assert reason, got
+        assert got["finished_at"] is not None
+        t = s.get("/api/v1/table").json()
+        assert t["state"] == "idle" and t["current_job"] is None
+        # Nothing resumes by itself: still interrupted a moment later.
+        time.sleep(0.3)
+        assert s.get(f"/api/v1/runs/{run['id']}").json()["status"] == "interrupted"
+        # The approved identification survived the crash and a new run works.
+        assert t["approved_identification_id"] is not None
+        short = s.create_spec(random_spec(name="after", duration_s=1.0))
+        assert s.run(short["id"])["status"] == "completed"
+        with s.db() as db:
+            assert db.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+            assert db.execute("PRAGMA foreign_key_check").fetchall() == []
+            assert db.execute("PRAGMA user_version").fetchone()[0] >= 1
+            # No partial record: the interrupted run has no signals archived.
+            n = db.execute("SELECT count(*) FROM run_signals WHERE run_id = ?",
+                           (run["id"],)).fetchone()[0]
+            assert n == 0
+    finally:
+        s.stop()
+
+
+def test_audit_log_records_state_changes(make_server):
+    s = make_server()
+    spec = s.create_spec(random_spec(name="audited"))
+    r = s.post("/api/v1/specs", {"name": "bad"}, role="operator")
+    assert r.status_code == 422
+    s.delete(f"/api/v1/specs/{spec['id']}", role="operator")
+    s.get("/api/v1/specs")
+    with s.db() as db:
+        rows = db.execute("SELECT actor, role, action, target, outcome FROM audit_log").fetchall()
+    outcomes = [row[4] for row in rows]
+    assert 201 in outcomes and 422 in outcomes and 204 in outcomes, rows
+    roles = {row[1] for row in rows if row[4] in (201, 204, 422)}
+    assert roles == {"operator"}, rows
+    assert any(str(spec["id"]) in row[3] for row in rows if row[4] == 204), rows
+    # Reads are not audited: one row per state-changing call here (plus start-up/CLI rows).
+    api_rows = [row for row in rows if row[1] != "" and row[4] in (201, 204, 422)]
+    assert len(api_rows) == 3, rows
