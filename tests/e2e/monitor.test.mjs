@@ -177,6 +177,28 @@ try {
     `run ${run.id} listed with RMS error ${text} m/s² (API ${want})`);
   await page.screenshot({ path: join(ART, "monitor-runs.png"), fullPage: true });
 
+  // ---- an interlock trip as it happens: event, fault card, reset by an operator (or engineer)
+  const tripSpec = await api("POST", "/api/v1/specs", {
+    name: "e2e-trip", reference: { kind: "random", band_hz: [1, 80], duration_s: 4, peak_accel_m_s2: 10, seed: 2, window: "hann" },
+    controller: { kind: "fl_tvc", tvc_gains: { kd: 3, kv: 2, ka: 1 } },
+    acceptance: { accel_error_rms_m_s2: 1e-5, abort_accel_error_rms_m_s2: 1e-4 }, level_db: 0 }, token);
+  await page.goto(base + "/#/live");
+  await page.waitForFunction(() => window.__shakelab.live.connected, null, { timeout: 15_000 });
+  const tripRun = await api("POST", "/api/v1/runs", { spec_id: tripSpec.id, pace: "realtime" }, token);
+  await page.waitForFunction((id) => window.__shakelab.live.events.some((e) => e.event === "interlock_trip" && e.job && e.job.id === id),
+    tripRun.id, { timeout: 30_000 });
+  const trip = await page.evaluate(() => window.__shakelab.live.events.find((e) => e.event === "interlock_trip"));
+  check(trip.reason === "rms_error", `interlock trip shown as it happens (${trip.reason}: ${trip.detail})`);
+  await page.waitForSelector("#live-fault:not([hidden])", { timeout: 10_000 });
+  check(await page.isVisible(".events .trip"), "trip highlighted in the events list, fault card shown");
+  await page.screenshot({ path: join(ART, "monitor-trip.png"), fullPage: true });
+  const tripped = await waitJob("runs", tripRun.id, token);
+  check(tripped.status === "aborted" && tripped.abort_reason === "rms_error", `run ${tripRun.id} aborted (rms_error)`);
+  await page.click("#live-reset");
+  await until("table idle after reset", async () => (await api("GET", "/api/v1/table", null, token)).state === "idle", 10_000);
+  await page.waitForSelector("#live-fault", { state: "hidden", timeout: 10_000 });
+  check(true, "Reset button clears the fault");
+
   // ---- run page: archived signals plotted
   await page.goto(base + `/#/runs/${run.id}`);
   await page.waitForFunction(() => document.querySelectorAll("#run-plots .uplot").length >= 5, null, { timeout: 20_000 });

@@ -155,14 +155,15 @@ export function mountLive(main) {
     el.className = `value state-${state}`;
   }
 
-  function logEvent(m) {
+  function logEvent(m, record = true) {
     const box = $("live-events");
-    if (liveStats.events.length === 0) box.innerHTML = "";
-    liveStats.events.push(m);
+    if (!box.dataset.used) { box.innerHTML = ""; box.dataset.used = "1"; }
+    if (record) liveStats.events.push(m);
     const div = document.createElement("div");
     const job = m.job ? `${m.job.type} ${m.job.id}` : "";
     div.className = m.event === "interlock_trip" ? "trip" : m.event;
-    div.textContent = `${new Date().toLocaleTimeString()}  ${m.event}  ${job}` +
+    m.received = m.received || new Date().toLocaleTimeString();
+    div.textContent = `${m.received}  ${m.event}  ${job}` +
       (m.reason ? `  ${m.reason}` : "") + (m.detail ? ` — ${m.detail}` : "") +
       (m.t_s !== undefined && m.t_s !== null ? `  (t=${fmt(m.t_s)} s)` : "");
     box.prepend(div);
@@ -225,6 +226,8 @@ export function mountLive(main) {
     try { await post("/api/v1/table/reset"); poll(); } catch (e) { alert(e.message); }
   };
 
+  // events seen before this view was (re)opened, oldest first so the newest ends on top
+  liveStats.events.slice(-200).forEach((m) => logEvent(m, false));
   connect();
   poll();
   pollTimer = setInterval(poll, 1000);
