@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Earthquake record test: upload a PEER NGA .AT2 record, scale it, run it, report.
 
-    clients/python/examples/earthquake.py --at2 /work/shared/data/elcentro-1940-ns.at2 --scale 0.5
+    clients/python/examples/earthquake.py --at2 tests/data/elcentro-1940-ns.at2 --scale 0.5
     clients/python/examples/earthquake.py --synthetic --pga-g 0.1      # a small record made here
 
 The record goes to the server as AT2 text (``reference: {"kind": "record", "format": "at2",

@@ -53,7 +53,7 @@ def run_report(run: dict, spec: dict | None, signals, out_dir: str | Path) -> li
     out.mkdir(parents=True, exist_ok=True)
     t, dt = signals.t, signals.dt_s
     aref, a = signals["aref"], signals["a"]
-    err = a - aref  # the error as labelled (a − a_ref), independent of the archive's err sign
+    err = aref - a  # CONTRACT.md: err = aref - a (the archive's err channel, recomputed)
     metrics = run.get("metrics") or {}
     acceptance = ((spec or {}).get("spec") or spec or {}).get("acceptance") or {}
     threshold = acceptance.get("accel_error_rms_m_s2")
@@ -79,7 +79,7 @@ def run_report(run: dict, spec: dict | None, signals, out_dir: str | Path) -> li
     plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(11, 4.5), constrained_layout=True)
-    ax.plot(t, err, lw=0.5, color="tab:red", alpha=0.6, label="error a − a_ref")
+    ax.plot(t, err, lw=0.5, color="tab:red", alpha=0.6, label="error a_ref − a")
     win = max(1, int(round(0.5 / dt))) if dt > 0 else 1
     ax.plot(t, running_rms(err, win), lw=1.5, color="k", label="running RMS (0.5 s)")
     if threshold is not None:

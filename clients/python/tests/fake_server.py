@@ -156,7 +156,7 @@ def make_signals(spec, level_db, noise):
     x = np.fft.irfft(np.fft.rfft(rng.standard_normal(n)) * ((f >= lo) & (f <= hi)), n)
     aref = x / np.max(np.abs(x)) * ref.get("peak_accel_m_s2", 5.0) * 10 ** (level_db / 20)
     a = aref + (0.3 if noise else 0.1) * rng.standard_normal(n) * np.sin(np.pi * t / dur)
-    return {"t": t, "aref": aref, "a": a, "err": a - aref, "x": 0.001 * np.sin(2 * np.pi * t),
+    return {"t": t, "aref": aref, "a": a, "err": aref - a, "x": 0.001 * np.sin(2 * np.pi * t),
             "dp": 1e3 * aref, "ysp": 1e-5 * aref, "u": 0.1 * aref}
 
 

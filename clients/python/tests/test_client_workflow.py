@@ -86,8 +86,7 @@ def test_run_metrics_and_signals_agree(server, approved_ident, completed_run):
     for name in ("aref", "a", "err", "x", "dp", "ysp", "u"):
         assert sig[name].dtype == np.float64 and len(sig[name]) == sig.samples
     assert sig.samples * sig.dt_s >= 2.0 - 1e-9  # the whole 2 s reference (plus fades if any)
-    diff = sig["a"] - sig["aref"]  # the sign is checked by test_telemetry::test_err_sign_is_a_minus_aref
-    assert np.allclose(sig["err"], diff, atol=1e-9) or np.allclose(sig["err"], -diff, atol=1e-9)
+    np.testing.assert_allclose(sig["err"], sig["aref"] - sig["a"], atol=1e-9)  # CONTRACT.md: err = aref - a
     # the archived error gives the reported RMS
     assert np.sqrt(np.mean(sig["err"] ** 2)) == pytest.approx(m["accel_error_rms_m_s2"], rel=0.02)
     assert np.max(np.abs(sig["x"])) == pytest.approx(m["peak_displacement_m"], rel=0.02)

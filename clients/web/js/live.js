@@ -39,7 +39,7 @@ export function mountLive(main) {
   <div class="card" id="live-fault" hidden><h3 class="state-fault">Fault</h3><div id="live-fault-text"></div>
     <button class="danger" id="live-reset" hidden>Reset table</button></div>
   <div class="card"><h3>Acceleration: reference vs measured</h3><div class="plot" id="plot-acc"></div>
-    <h3>Error a − a_ref</h3><div class="plot" id="plot-err"></div>
+    <h3>Error a_ref − a</h3><div class="plot" id="plot-err"></div>
     <h3>Running RMS error vs acceptance threshold</h3><div class="plot" id="plot-rms"></div></div>
   <div class="grid">
     <div class="card"><h3>Events</h3><div class="events" id="live-events"><div class="muted">none yet</div></div></div>
@@ -126,9 +126,7 @@ export function mountLive(main) {
       buf.t.push(t0 + k * dt);
       buf.aref.push(s.aref ? s.aref[k] : null);
       buf.a.push(s.a[k]);
-      // plotted as a − a_ref (CONTRACT.md) from the two signals themselves, whatever the sign
-      // convention of the server's own err channel
-      buf.err.push(s.aref ? s.a[k] - s.aref[k] : s.err ? s.err[k] : null);
+      buf.err.push(s.err ? s.err[k] : s.aref ? s.aref[k] - s.a[k] : null); // err = aref − a
     }
     liveStats.samples += n;
     if (buf.t.length) {

@@ -110,8 +110,7 @@ export function mountRun(main, id) {
     const sig = await get(`/api/v1/runs/${id}/signals?names=aref,a,err,x,u,dp&decimate=${decimate}&format=json`);
     const s = sig.signals;
     const n = (s.a || []).length;
-    // error as a − a_ref (CONTRACT.md), computed from the two signals whatever the sign of err
-    if (s.a && s.aref) s.err = s.a.map((v, k) => v - s.aref[k]);
+    if (!s.err && s.a && s.aref) s.err = s.aref.map((v, k) => v - s.a[k]); // err = aref − a
     const t = Array.from({ length: n }, (_, k) => k * sig.dt_s);
     const box = $("run-plots");
     box.innerHTML = `<div class="muted">archived signals, ${n} samples at ${fmt(1 / sig.dt_s, 0)} Hz (decimate ${decimate})</div>`;
@@ -131,7 +130,7 @@ export function mountRun(main, id) {
       series.push({ label: "RMS 0.5 s", stroke: COLORS.rms }, { label: "acceptance", stroke: COLORS.thr, dash: [6, 4] });
       data.push(rr, t.map(() => thr));
     }
-    add("error a − a_ref", series, data, { yLabel: "m/s²", height: 180 });
+    add("error a_ref − a", series, data, { yLabel: "m/s²", height: 180 });
     add("displacement", [{ label: "x (mm)", stroke: COLORS.x }], [t, s.x.map((v) => 1e3 * v)], { yLabel: "mm", height: 160 });
     add("servovalve command", [{ label: "u (V)", stroke: COLORS.u }], [t, s.u], { yLabel: "V", height: 160 });
     add("force derivative", [{ label: "dp (N/s)", stroke: COLORS.dp }], [t, s.dp], { yLabel: "N/s", height: 160 });
