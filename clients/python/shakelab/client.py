@@ -241,12 +241,14 @@ class Client:
              poll_s: float = 0.2) -> Resource:
         """Poll a run or identification until its status is final and return its last state.
 
-        ``progress(job, fraction)`` is called at each poll (fraction 0..1 or None when unknown).
+        ``progress(job, fraction)`` is called at each poll (fraction 0..1 or None when unknown;
+        never decreasing, since the server may report 0 again while it archives a finished run).
         Raises :class:`WaitTimeout` (carrying the last state) after ``timeout_s``."""
         kind = _job_kind(job)
         final = Run.FINAL if kind == "run" else Identification.FINAL
         deadline = time.monotonic() + timeout_s
         cur = job if isinstance(job, Resource) else None
+        best = None
         while True:
             cur = self.refresh(job if cur is None else cur)
             frac = cur.get("progress")
@@ -259,6 +261,8 @@ class Client:
                     frac = None
             if cur.status in final:
                 frac = 1.0 if cur.status == "completed" else frac
+            if frac is not None:
+                best = frac = max(float(frac), best if best is not None else 0.0)
             if progress is not None:
                 progress(cur, None if frac is None else float(frac))
             if cur.status in final:

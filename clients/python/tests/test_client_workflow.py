@@ -60,7 +60,9 @@ def test_wait_progress_callback_sees_a_whole_run(server, approved_ident, short_s
     assert final.status == "completed", final
     assert seen[-1] == ("completed", 1.0)
     fracs = [f for _, f in seen if f is not None]
-    assert fracs == sorted(fracs)  # progress never goes back
+    # the callback's fraction never goes back (the run resource's own progress may drop to 0
+    # while the server archives a finished fast run; the client holds the highest value)
+    assert fracs == sorted(fracs)
 
 
 def test_wait_times_out_with_the_last_state(server, approved_ident, short_spec):
