@@ -79,6 +79,8 @@ def test_undocumented_routes_are_not_served(lab, doc):
 
 
 def test_metrics_prometheus_text(lab):
+    # A viewer token is needed (CONTRACT.md, OpenAPI).
+    assert requests.get(lab.url("/metrics"), timeout=10).status_code == 401
     lab.get("/api/v1/table")
     r = lab.get("/metrics", role="viewer")
     assert r.status_code == 200

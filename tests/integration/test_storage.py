@@ -52,11 +52,14 @@ def test_audit_log_records_state_changes(make_server):
     s.get("/api/v1/specs")
     with s.db() as db:
         rows = db.execute("SELECT actor, role, action, target, outcome FROM audit_log").fetchall()
-    outcomes = [row[4] for row in rows]
-    assert 201 in outcomes and 422 in outcomes and 204 in outcomes, rows
-    roles = {row[1] for row in rows if row[4] in (201, 204, 422)}
-    assert roles == {"operator"}, rows
-    assert any(str(spec["id"]) in row[3] for row in rows if row[4] == 204), rows
-    # Reads are not audited: one row per state-changing call here (plus start-up/CLI rows).
-    api_rows = [row for row in rows if row[1] != "" and row[4] in (201, 204, 422)]
-    assert len(api_rows) == 3, rows
+    api_rows = [row for row in rows if " /api/" in row[2]]  # not the CLI's token create
+    assert sorted(row[4] for row in api_rows) == [201, 204, 422], rows
+    assert {row[1] for row in api_rows} == {"operator"}, rows
+    assert {row[0] for row in api_rows} == {"test-operator"}, rows
+    deleted = [row for row in api_rows if row[4] == 204]
+    assert deleted[0][2].startswith("DELETE") and str(spec["id"]) in deleted[0][3], rows
+    # The refused create is audited too, and reads are not audited at all.
+    assert not any(row[2].startswith("GET") for row in rows), rows
+    with s.db() as db:
+        at = db.execute("SELECT at FROM audit_log WHERE outcome = 422").fetchone()[0]
+    assert at.endswith("Z") and "T" in at

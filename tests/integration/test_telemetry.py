@@ -38,19 +38,35 @@ def test_403_foreign_origin(lab):
     assert refused_status(lab, f"?token={tok}", origin=f"http://127.0.0.1:{lab.port}") == 101
 
 
-def test_hello_then_state(lab):
+def _first_messages(lab, count, timeout_s=3.0):
     async def go():
+        got = []
         async with websockets.connect(ws_url(lab, "?rate_hz=500"), open_timeout=10,
                                       extra_headers={"Authorization":
                                                      f"Bearer {lab.token('viewer')}"}) as ws:
-            hello = json.loads(await asyncio.wait_for(ws.recv(), 5))
-            state = json.loads(await asyncio.wait_for(ws.recv(), 5))
-            return hello, state
-    hello, state = asyncio.run(go())
+            try:
+                while len(got) < count:
+                    got.append(json.loads(await asyncio.wait_for(ws.recv(), timeout_s)))
+            except asyncio.TimeoutError:
+                pass
+        return got
+    return asyncio.run(go())
+
+
+def test_hello_first(lab):
+    hello = _first_messages(lab, 1)[0]
     assert hello["type"] == "hello"
     assert hello["rate_hz"] == pytest.approx(500)
     assert hello["frame_rate_hz"] == pytest.approx(25)
-    assert state["type"] == "state" and state["state"] == "idle"
+
+
+# Service::upgrade posts the state message right after start(); it must wait for the handshake
+# and go out after hello (a race lost it before the session queued pre-handshake messages).
+def test_state_follows_hello(lab):
+    for _ in range(10):  # the race was per connection
+        got = _first_messages(lab, 2)
+        assert [m["type"] for m in got] == ["hello", "state"]
+        assert got[1]["state"] == "idle"
 
 
 def test_frames_during_a_realtime_run(make_server):

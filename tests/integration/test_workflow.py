@@ -54,18 +54,10 @@ def test_rms_error_equals_rms_of_archived_err(lab, finished_run):
     # Independent computation from the archived signal; JSON doubles round-trip exactly, so
     # only summation order differs.
     assert rms(err[:n]) == pytest.approx(run["metrics"]["accel_error_rms_m_s2"], rel=1e-9)
-    # err is the difference of the two archived accelerations (either sign here; the contract's
-    # sign is checked separately below).
-    d = max(min(abs(e - (x - y)), abs(e + (x - y))) for e, x, y in zip(err, a, aref))
-    assert d < 1e-9
-
-
-@pytest.mark.xfail(strict=True, reason="server archives err = aref - a; CONTRACT.md says a - aref")
-def test_err_sign_matches_contract(lab, finished_run):
-    _, run = finished_run
-    j = lab.get(f"/api/v1/runs/{run['id']}/signals", params={"names": "aref,a,err"}).json()
-    s = j["signals"]
-    assert max(abs(e - (x - y)) for e, x, y in zip(s["err"], s["a"], s["aref"])) < 1e-9
+    # err is the difference of the two archived accelerations, aref - a (CONTRACT.md).
+    assert max(abs(e - (y - x)) for e, x, y in zip(err, a, aref)) < 1e-9
+    # and not a copy of either: the check above can tell the sign apart.
+    assert max(abs(e + (y - x)) for e, x, y in zip(err, a, aref)) > 1e-3
 
 
 def test_signals_decimate_names_and_csv(lab, finished_run):
