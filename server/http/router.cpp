@@ -120,9 +120,13 @@ Response Router::handle(const Request& req, const std::string& remote) const {
     const Route* r = match(method, ctx.path, ctx.params, allow);
     if (!r) {
       if (!allow.empty()) {
-        res = problem_response(req, 405, "method-not-allowed", "Method not allowed",
-                               method + " is not allowed on " + ctx.path + "; allowed: " + allow,
-                               ctx.path);
+        // CONTRACT.md: the 405 body carries "allow" too, the same value as the header.
+        api::Problem p =
+            api::method_not_allowed(
+                method + " is not allowed on " + ctx.path + "; allowed: " + allow, allow)
+                .problem();
+        p.instance = ctx.path;
+        res = from_problem(req, p);
         res.set(bhttp::field::allow, allow);
       } else if ((method == "GET" || method == "HEAD") && fallback_ && fallback_(ctx, res)) {
         ctx.route = "(static)";
