@@ -8,6 +8,14 @@ namespace shakelab::io {
 
 SimulatedPlant::SimulatedPlant(const plant::PlantParams& params, NoiseSettings noise)
     : params_(params), model_(plant::make_plant_model(params)), noise_(noise), rng_(noise.seed) {
+  const auto& g = params_.sensors;
+  const double rms = g.noise_rms_v;
+  scale_.x = rms * g.displacement_gain_m_v;
+  scale_.a = rms * g.accel_gain_m_s2_v;
+  scale_.spool = rms * g.spool_gain_m_v;
+  scale_.p = rms * g.pressure_gain_pa_v;
+  scale_.valve = rms * g.valve_gain_v_v;
+  scale_.force = rms * g.force_gain_n_v;
   reset();
 }
 
@@ -19,7 +27,12 @@ void SimulatedPlant::reset() {
   last_valve_input_v_ = 0.0;
   rng_.seed(noise_.seed);
   draw_noise();
+  refresh_derivative();
   update_measurements();
+}
+
+void SimulatedPlant::refresh_derivative() noexcept {
+  deriv_ = plant::derivative(model_, state_, 0.0);
 }
 
 void SimulatedPlant::set_noise(NoiseSettings noise) noexcept {
@@ -31,6 +44,7 @@ void SimulatedPlant::set_noise(NoiseSettings noise) noexcept {
 
 void SimulatedPlant::set_true_state(const plant::PlantState& state) noexcept {
   state_ = state;
+  refresh_derivative();
   update_measurements();
 }
 
@@ -41,7 +55,7 @@ void SimulatedPlant::write(double valve_v) noexcept {
 void SimulatedPlant::advance() noexcept {
   const double u = std::clamp(cmd_v_ + n_.valve, -model_.valve_limit_v, model_.valve_limit_v);
   last_valve_input_v_ = u;
-  plant::step(model_, state_, u);
+  plant::step(model_, state_, u, deriv_);  // leaves deriv_ at the new state
   ++cycles_;
   // Time from the cycle count, so it does not drift by rounding over long runs.
   t_s_ = static_cast<double>(cycles_) * model_.dt_s;
@@ -54,28 +68,27 @@ void SimulatedPlant::draw_noise() noexcept {
     n_ = Noise{};
     return;
   }
-  const auto& g = params_.sensors;
-  const double rms = g.noise_rms_v;
-  n_.x = rms * g.displacement_gain_m_v * rng_.normal();
-  n_.a = rms * g.accel_gain_m_s2_v * rng_.normal();
-  n_.spool = rms * g.spool_gain_m_v * rng_.normal();
-  n_.p1 = rms * g.pressure_gain_pa_v * rng_.normal();
-  n_.p2 = rms * g.pressure_gain_pa_v * rng_.normal();
-  n_.ps = rms * g.pressure_gain_pa_v * rng_.normal();
-  n_.pr = rms * g.pressure_gain_pa_v * rng_.normal();
-  n_.valve = rms * g.valve_gain_v_v * rng_.normal();
-  n_.force = g.force_gain_n_v > 0.0 ? rms * g.force_gain_n_v * rng_.normal() : 0.0;
+  // Same draws in the same order as ever: (rms * gain) * N(0,1), the product precomputed.
+  n_.x = scale_.x * rng_.normal();
+  n_.a = scale_.a * rng_.normal();
+  n_.spool = scale_.spool * rng_.normal();
+  n_.p1 = scale_.p * rng_.normal();
+  n_.p2 = scale_.p * rng_.normal();
+  n_.ps = scale_.p * rng_.normal();
+  n_.pr = scale_.p * rng_.normal();
+  n_.valve = scale_.valve * rng_.normal();
+  n_.force = params_.sensors.force_gain_n_v > 0.0 ? scale_.force * rng_.normal() : 0.0;
 }
 
 void SimulatedPlant::update_measurements() noexcept {
-  double acc[plant::kMaxDof];
-  plant::accelerations(model_, state_, acc);
-  true_accel_m_s2_ = acc[0];
+  // deriv_ is the derivative at state_: its acceleration is Eq 9 at the new state.
+  const double a_true = deriv_.v_m_s[0];
+  true_accel_m_s2_ = a_true;
   const double v = state_.v_m_s[0];
   Measurements m;
   m.t_s = t_s_;
   m.x_m = state_.x_m[0] + n_.x;
-  m.a_m_s2 = acc[0] + n_.a;
+  m.a_m_s2 = a_true + n_.a;
   m.spool_m = state_.spool_m + n_.spool;
   m.p1_pa = state_.p1_pa + n_.p1;
   m.p2_pa = state_.p2_pa + n_.p2;
@@ -85,7 +98,7 @@ void SimulatedPlant::update_measurements() noexcept {
   const double aw = model_.area_m2;
   const double cp = model_.rod_damping_ns_m;
   if (params_.sensors.force_gain_n_v > 0.0) {
-    m.load_cell_n = mp * acc[0] - (state_.p1_pa - state_.p2_pa) * aw + cp * v + n_.force;  // Eq 22
+    m.load_cell_n = mp * a_true - (state_.p1_pa - state_.p2_pa) * aw + cp * v + n_.force;  // Eq 22
   } else {
     m.load_cell_n = mp * m.a_m_s2 - (m.p1_pa - m.p2_pa) * aw + cp * v;  // Eq 22, measured inputs
   }

@@ -62,11 +62,15 @@ class SimulatedPlant final : public Plant {
 
  private:
   void draw_noise() noexcept;
+  void refresh_derivative() noexcept;
   void update_measurements() noexcept;
 
   plant::PlantParams params_;
   plant::PlantModel model_;
   plant::PlantState state_;
+  /// Derivative at state_ (kept valid by every state change): the measured acceleration and
+  /// the next step's first RK4 stage.
+  plant::PlantStateDerivative deriv_;
   NoiseSettings noise_;
   GaussianRng rng_;
   double t_s_ = 0.0;
@@ -75,6 +79,10 @@ class SimulatedPlant final : public Plant {
   double last_valve_input_v_ = 0.0;
   double true_accel_m_s2_ = 0.0;
   // Noise of the current sample, in physical units.
+  /// rms * gain per channel, precomputed: the draw is scale * N(0,1) (same product as before).
+  struct Scale {
+    double x = 0, a = 0, spool = 0, p = 0, valve = 0, force = 0;
+  } scale_;
   struct Noise {
     double x = 0, a = 0, spool = 0, p1 = 0, p2 = 0, ps = 0, pr = 0, force = 0, valve = 0;
   } n_;

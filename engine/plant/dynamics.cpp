@@ -5,7 +5,16 @@
 
 namespace shakelab::plant {
 
-double orifice_root(double dp_pa, double transition_pa) noexcept {
+namespace {
+// GCC's inliner stops at the size of the unrolled RK4; the hot helpers must be inlined for the
+// per-stage code to stay in registers (measured: +6 % instructions when they are calls).
+#if defined(__GNUC__)
+#define SHAKELAB_HOT_INLINE inline __attribute__((always_inline))
+#else
+#define SHAKELAB_HOT_INLINE inline
+#endif
+
+SHAKELAB_HOT_INLINE double orifice_root_inline(double dp_pa, double transition_pa) noexcept {
   // Turbulent orifice sgn(dp) sqrt|dp| (Eqs 2-3), exact for |dp| >= p_tr; inside, the odd
   // polynomial (dp/sqrt(p_tr)) (5/4 - (dp/p_tr)^2/4), which matches value and slope at
   // +-p_tr (C1) and has the finite slope 1.25/sqrt(p_tr) at dp = 0 instead of sqrt's infinite
@@ -14,6 +23,11 @@ double orifice_root(double dp_pa, double transition_pa) noexcept {
   if (a >= transition_pa) return std::copysign(std::sqrt(a), dp_pa);
   const double r = dp_pa / transition_pa;
   return dp_pa / std::sqrt(transition_pa) * (1.25 - 0.25 * r * r);
+}
+}  // namespace
+
+double orifice_root(double dp_pa, double transition_pa) noexcept {
+  return orifice_root_inline(dp_pa, transition_pa);
 }
 
 ChamberFlows chamber_flows(const PlantModel& m, const PlantState& s) noexcept {
@@ -38,7 +52,10 @@ ChamberFlows chamber_flows(const PlantModel& m, const PlantState& s) noexcept {
   return f;
 }
 
-double end_stop_force_n(const PlantModel& m, double x_m, double v_m_s) noexcept {
+namespace {
+// Inlined into every derivative evaluation (the out-of-line call cost more than the tests).
+SHAKELAB_HOT_INLINE double end_stop_force_inline(const PlantModel& m, double x_m,
+                                                 double v_m_s) noexcept {
   // Unilateral spring-damper buffer: it pushes back, never pulls (force clipped at 0).
   const double over_pos = x_m - m.contact_start_m;
   if (over_pos > 0.0) {
@@ -49,6 +66,11 @@ double end_stop_force_n(const PlantModel& m, double x_m, double v_m_s) noexcept 
     return std::max(0.0, m.contact_stiffness_n_m * over_neg - m.contact_damping_ns_m * v_m_s);
   }
   return 0.0;
+}
+}  // namespace
+
+double end_stop_force_n(const PlantModel& m, double x_m, double v_m_s) noexcept {
+  return end_stop_force_inline(m, x_m, v_m_s);
 }
 
 namespace {
@@ -62,7 +84,7 @@ inline double table_force(const PlantModel& m, const PlantState& s) noexcept {
     // Coulomb friction, smoothed over |v| < v_s so the derivative stays Lipschitz.
     f -= m.rail_friction_n * v / std::sqrt(v * v + m.rail_friction_v_sq);
   }
-  f += end_stop_force_n(m, s.x_m[0], v);
+  f += end_stop_force_inline(m, s.x_m[0], v);
   return f;
 }
 
@@ -102,34 +124,196 @@ inline PlantStateDerivative derivative_n(const PlantModel& m, const PlantState& 
   return d;
 }
 
+// The integrator works on a compact copy holding only the model's dof (2N + 3 doubles instead
+// of the 21 of PlantState): no copying or zeroing of unused storeys per stage. The arithmetic
+// is the same expression for expression as derivative_n / accel_into, so results are
+// bit-identical to integrating PlantState.
 template <int N>
-inline PlantState add_scaled(const PlantState& s, double h,
-                             const PlantStateDerivative& k) noexcept {
-  PlantState out = s;
+struct Compact {
+  double x[N];
+  double v[N];
+  double p1, p2, y;
+};
+
+template <int N>
+SHAKELAB_HOT_INLINE void load(const PlantState& s, Compact<N>& c) noexcept {
   for (int i = 0; i < N; ++i) {
-    out.x_m[i] += h * k.x_m[i];
-    out.v_m_s[i] += h * k.v_m_s[i];
+    c.x[i] = s.x_m[i];
+    c.v[i] = s.v_m_s[i];
   }
-  out.p1_pa += h * k.p1_pa;
-  out.p2_pa += h * k.p2_pa;
-  out.spool_m += h * k.spool_m;
-  return out;
+  c.p1 = s.p1_pa;
+  c.p2 = s.p2_pa;
+  c.y = s.spool_m;
 }
 
 template <int N>
-inline void rk4_n(const PlantModel& m, PlantState& s, double u_v, double h_s) noexcept {
-  const PlantStateDerivative k1 = derivative_n<N>(m, s, u_v);
-  const PlantStateDerivative k2 = derivative_n<N>(m, add_scaled<N>(s, 0.5 * h_s, k1), u_v);
-  const PlantStateDerivative k3 = derivative_n<N>(m, add_scaled<N>(s, 0.5 * h_s, k2), u_v);
-  const PlantStateDerivative k4 = derivative_n<N>(m, add_scaled<N>(s, h_s, k3), u_v);
+SHAKELAB_HOT_INLINE void store(const Compact<N>& c, PlantState& s) noexcept {
+  for (int i = 0; i < N; ++i) {
+    s.x_m[i] = c.x[i];
+    s.v_m_s[i] = c.v[i];
+  }
+  s.p1_pa = c.p1;
+  s.p2_pa = c.p2;
+  s.spool_m = c.y;
+}
+
+// Eqs 2-3 and 6-7 as in chamber_flows(), on loose arguments. Returns the net flows into
+// chamber 1 and out of chamber 2 before the piston terms: q1 - q12 - q1b and -q2 + q12 - q2b.
+template <bool kLeak>
+SHAKELAB_HOT_INLINE void net_flows(const PlantModel& m, double y, double p1, double p2, double& n1,
+                                   double& n2) noexcept {
+  const double gy = m.flow_gain * y;
+  const double pt2 = m.orifice_transition_pa;
+  double q1, q2;
+  if (y >= 0.0) {
+    q1 = gy * orifice_root_inline(m.supply_pa - p1, pt2);
+    q2 = gy * orifice_root_inline(p2 - m.return_pa, pt2);
+  } else {
+    q1 = gy * orifice_root_inline(p1 - m.return_pa, pt2);
+    q2 = gy * orifice_root_inline(m.supply_pa - p2, pt2);
+  }
+  if constexpr (kLeak) {
+    const double q12 = m.leak_cross * (p1 - p2);
+    const double q1b = m.leak_b1 * (p1 - m.bearing1_pa);
+    const double q2b = m.leak_b2 * (p2 - m.bearing2_pa);
+    n1 = q1 - q12 - q1b;
+    n2 = -q2 + q12 - q2b;
+  } else {
+    // All leakage coefficients zero (the paper's case): the leak terms are exact zeros and
+    // subtracting them changes nothing but the sign of a zero flow.
+    n1 = q1;
+    n2 = -q2;
+  }
+}
+
+// derivative_n on the compact state, spool rate excluded (the only input-dependent entry).
+template <int N, bool kLeak>
+SHAKELAB_HOT_INLINE void derivative_free_c(const PlantModel& m, const Compact<N>& s,
+                                           Compact<N>& d) noexcept {
+  for (int i = 0; i < N; ++i) d.x[i] = s.v[i];
+  for (int i = 0; i < N; ++i) {
+    const double* rk = &m.minv_k[i * kMaxDof];
+    const double* rc = &m.minv_c[i * kMaxDof];
+    double acc = 0.0;
+    for (int j = 0; j < N; ++j) acc -= rk[j] * s.x[j] + rc[j] * s.v[j];
+    d.v[i] = acc;
+  }
+  // table_force() on the compact state (Eq 8, rail friction, end-stop buffer).
+  const double v = s.v[0];
+  const double x = s.x[0];
+  double f = (s.p1 - s.p2) * m.area_m2 - m.rod_damping_ns_m * v;
+  if (m.rail_friction_n > 0.0) f -= m.rail_friction_n * v / std::sqrt(v * v + m.rail_friction_v_sq);
+  f += end_stop_force_inline(m, x, v);
+  d.v[0] += f * m.inv_table_mass_1_kg;  // Eq 9
+
+  double n1, n2;
+  net_flows<kLeak>(m, s.y, s.p1, s.p2, n1, n2);
+  const double v1 = m.v0_m3 + m.area_m2 * x;
+  const double v2 = m.v0_m3 - m.area_m2 * x;
+  const double beta_v1v2 = m.bulk_modulus_pa / (v1 * v2);  // Eqs 4-5, one division
+  d.p1 = beta_v1v2 * v2 * (n1 - m.area_m2 * v);
+  d.p2 = beta_v1v2 * v1 * (n2 + m.area_m2 * v);
+}
+
+template <int N>
+SHAKELAB_HOT_INLINE void spool_rate_c(const PlantModel& m, const Compact<N>& s, double u_v,
+                                      Compact<N>& d) noexcept {
+  d.y = (m.spool_gain_m_v * u_v - s.y) * m.inv_spool_tau_1_s;  // Eq 1
+}
+
+template <int N>
+SHAKELAB_HOT_INLINE void add_scaled_c(const Compact<N>& s, double h, const Compact<N>& k,
+                                      Compact<N>& out) noexcept {
+  for (int i = 0; i < N; ++i) {
+    out.x[i] = s.x[i] + h * k.x[i];
+    out.v[i] = s.v[i] + h * k.v[i];
+  }
+  out.p1 = s.p1 + h * k.p1;
+  out.p2 = s.p2 + h * k.p2;
+  out.y = s.y + h * k.y;
+}
+
+// One RK4 step from s with k1 already holding the derivative at s (spool entry included).
+template <int N, bool kLeak>
+inline void rk4_c(const PlantModel& m, Compact<N>& s, const Compact<N>& k1, double u_v,
+                  double h_s) noexcept {
+  Compact<N> t, k2, k3, k4;
+  add_scaled_c<N>(s, 0.5 * h_s, k1, t);
+  derivative_free_c<N, kLeak>(m, t, k2);
+  spool_rate_c<N>(m, t, u_v, k2);
+  add_scaled_c<N>(s, 0.5 * h_s, k2, t);
+  derivative_free_c<N, kLeak>(m, t, k3);
+  spool_rate_c<N>(m, t, u_v, k3);
+  add_scaled_c<N>(s, h_s, k3, t);
+  derivative_free_c<N, kLeak>(m, t, k4);
+  spool_rate_c<N>(m, t, u_v, k4);
   const double w = h_s / 6.0;
   for (int i = 0; i < N; ++i) {
-    s.x_m[i] += w * (k1.x_m[i] + 2.0 * (k2.x_m[i] + k3.x_m[i]) + k4.x_m[i]);
-    s.v_m_s[i] += w * (k1.v_m_s[i] + 2.0 * (k2.v_m_s[i] + k3.v_m_s[i]) + k4.v_m_s[i]);
+    s.x[i] += w * (k1.x[i] + 2.0 * (k2.x[i] + k3.x[i]) + k4.x[i]);
+    s.v[i] += w * (k1.v[i] + 2.0 * (k2.v[i] + k3.v[i]) + k4.v[i]);
   }
-  s.p1_pa += w * (k1.p1_pa + 2.0 * (k2.p1_pa + k3.p1_pa) + k4.p1_pa);
-  s.p2_pa += w * (k1.p2_pa + 2.0 * (k2.p2_pa + k3.p2_pa) + k4.p2_pa);
-  s.spool_m += w * (k1.spool_m + 2.0 * (k2.spool_m + k3.spool_m) + k4.spool_m);
+  s.p1 += w * (k1.p1 + 2.0 * (k2.p1 + k3.p1) + k4.p1);
+  s.p2 += w * (k1.p2 + 2.0 * (k2.p2 + k3.p2) + k4.p2);
+  s.y += w * (k1.y + 2.0 * (k2.y + k3.y) + k4.y);
+}
+
+template <int N, bool kLeak>
+inline void rk4_n(const PlantModel& m, PlantState& s, double u_v, double h_s) noexcept {
+  Compact<N> c, k1;
+  load<N>(s, c);
+  derivative_free_c<N, kLeak>(m, c, k1);
+  spool_rate_c<N>(m, c, u_v, k1);
+  rk4_c<N, kLeak>(m, c, k1, u_v, h_s);
+  store<N>(c, s);
+}
+
+SHAKELAB_HOT_INLINE void constrain_c(const PlantModel& m, double& p1, double& p2, double& x0,
+                                     double& v0) noexcept {
+  // Same rules as apply_constraints().
+  p1 = std::max(p1, m.cavitation_pa);
+  p2 = std::max(p2, m.cavitation_pa);
+  if (x0 > m.backstop_m) {
+    x0 = m.backstop_m;
+    v0 = std::min(v0, 0.0);
+  } else if (x0 < -m.backstop_m) {
+    x0 = -m.backstop_m;
+    v0 = std::max(v0, 0.0);
+  }
+}
+
+// step() with the derivative at the start state supplied (d) and returned at the end state.
+// The first RK4 stage of a step is the derivative at its start state; everything in it but the
+// spool rate is independent of the valve input, so the end-of-step evaluation the sensors need
+// anyway (the measured acceleration) doubles as the next step's first stage (FSAL).
+template <int N, bool kLeak>
+inline void step_cached_n(const PlantModel& m, PlantState& s, double u, int n,
+                          PlantStateDerivative& d) noexcept {
+  Compact<N> c, k1;
+  load<N>(s, c);
+  load<N>(d, k1);
+  spool_rate_c<N>(m, c, u, k1);
+  if (n == 1) {
+    rk4_c<N, kLeak>(m, c, k1, u, m.dt_s);
+  } else {
+    const double h = m.dt_s / n;
+    for (int i = 0; i < n; ++i) {
+      if (i > 0) {
+        derivative_free_c<N, kLeak>(m, c, k1);
+        spool_rate_c<N>(m, c, u, k1);
+      }
+      rk4_c<N, kLeak>(m, c, k1, u, h);
+      constrain_c(m, c.p1, c.p2, c.x[0], c.v[0]);
+    }
+  }
+  constrain_c(m, c.p1, c.p2, c.x[0], c.v[0]);
+  store<N>(c, s);
+  derivative_free_c<N, kLeak>(m, c, k1);
+  spool_rate_c<N>(m, c, u, k1);
+  store<N>(k1, d);
+}
+
+inline bool has_leakage(const PlantModel& m) noexcept {
+  return m.leak_cross != 0.0 || m.leak_b1 != 0.0 || m.leak_b2 != 0.0;
 }
 
 template <template <int> class F, typename... Args>
@@ -170,9 +354,24 @@ struct DerivOp {
   }
 };
 template <int N>
+struct StepCachedOp {
+  static void run(const PlantModel& m, PlantState& s, double u, int n,
+                  PlantStateDerivative& d) noexcept {
+    if (has_leakage(m)) {
+      step_cached_n<N, true>(m, s, u, n, d);
+    } else {
+      step_cached_n<N, false>(m, s, u, n, d);
+    }
+  }
+};
+template <int N>
 struct Rk4Op {
   static void run(const PlantModel& m, PlantState& s, double u, double h) noexcept {
-    rk4_n<N>(m, s, u, h);
+    if (has_leakage(m)) {
+      rk4_n<N, true>(m, s, u, h);
+    } else {
+      rk4_n<N, false>(m, s, u, h);
+    }
   }
 };
 
@@ -234,6 +433,12 @@ void step(const PlantModel& m, PlantState& s, double u_v) noexcept {
     }
   }
   apply_constraints(m, s);
+}
+
+void step(const PlantModel& m, PlantState& s, double u_v, PlantStateDerivative& d) noexcept {
+  const double u = std::clamp(u_v, -m.valve_limit_v, m.valve_limit_v);
+  const int n = substeps_needed(m, s, u);
+  dispatch<StepCachedOp>(m.dof, m, s, u, n, d);
 }
 
 }  // namespace shakelab::plant

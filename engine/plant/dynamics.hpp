@@ -50,6 +50,15 @@ void apply_constraints(const PlantModel& m, PlantState& s) noexcept;
 /// as many RK4 substeps as substeps_needed(), then apply_constraints().
 void step(const PlantModel& m, PlantState& s, double u_v) noexcept;
 
+/// step() reusing the derivative at the start state (FSAL): every entry of the first RK4 stage
+/// except the spool rate is independent of u_v, so the derivative a caller evaluates at the end
+/// of one step (for the measured acceleration) serves as the next step's first stage.
+/// On entry `d` must be derivative(m, s, any input) at the current `s` (its spool_m entry is
+/// ignored); on exit it is derivative(m, s, u_v) at the new state (after the constraints).
+/// Same result as step(m, s, u_v), bit for bit, with one derivative evaluation fewer per step
+/// than step() followed by accelerations(). RT-safe.
+void step(const PlantModel& m, PlantState& s, double u_v, PlantStateDerivative& d) noexcept;
+
 /// Pressure force (P1 - P2) Aw, N.
 [[nodiscard]] inline double pressure_force_n(const PlantModel& m, const PlantState& s) noexcept {
   return (s.p1_pa - s.p2_pa) * m.area_m2;
