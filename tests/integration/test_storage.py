@@ -19,8 +19,7 @@ def test_interrupted_run_after_a_crash(tmp_path):
         s.start()
         got = s.get(f"/api/v1/runs/{run['id']}").json()
         assert got["status"] == "interrupted", got
-        reason = got.get("error") or got.get("abort_detail") or ""
-        assert reason, got
+        assert "server stopped" in got["error"], got
         assert got["finished_at"] is not None
         t = s.get("/api/v1/table").json()
         assert t["state"] == "idle" and t["current_job"] is None
