@@ -1,6 +1,7 @@
 #include "engine/control/fl_tvc_controller.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 
@@ -20,6 +21,7 @@ FlTvcOptions FlTvcOptions::from_config(const ControllerConfig& cfg, double dt_s)
   o.tvc_enabled = cfg.kind == ControllerKind::kFlTvc;
   o.gains = cfg.tvc;
   o.velocity_crossover_hz = cfg.velocity_crossover_hz;
+  o.variant = cfg.variant;
   return o;
 }
 
@@ -37,6 +39,7 @@ FlTvcController::FlTvcController(const FlParams& params, const FlTvcOptions& opt
   est.spool_time_constant_s = params.spool_time_constant_s;
   (void)FlParams::from_estimate(est, params.chamber_volume_m3, params.supply_pressure_pa,
                                 params.return_pressure_pa, params.valve_limit_v);
+  spool_decay_ = std::exp(-options.dt_s / params.spool_time_constant_s);
   reset();
 }
 
@@ -44,6 +47,7 @@ void FlTvcController::reset() noexcept {
   bdf4_.reset(0.0);
   velocity_.reset();
   y_prev_m_ = 0.0;
+  y_model_m_ = 0.0;
   last_ = Diagnostics{};
 }
 
@@ -58,11 +62,20 @@ double FlTvcController::update(const io::Measurements& m, const Setpoint& sp) no
   const FlTerms terms = fl_terms(params_, positive, m.x_m, v_hat, m.p1_pa, m.p2_pa);
   const double y_des = fl_spool_demand(params_, terms, sp.dp_des_n_s);  // Eq 19
   const double dy_des = bdf4_.update(y_des);                            // Eq 21
-  const double u_fl = spool_inversion_voltage(params_, y_des, dy_des);  // Eq 20
   const double u_tvc = options_.tvc_enabled ? tvc_voltage(options_.gains, sp.d_ref_m, sp.v_ref_m_s,
                                                           sp.a_ref_m_s2, m.x_m, v_hat, m.a_m_s2)
                                             : 0.0;  // Eq 24
   y_prev_m_ = y_des;
+  if (options_.variant == Variant::kImproved) {
+    // The TVC asks for the spool its voltage would hold in steady state; the exact inversion
+    // then delivers it one step later instead of through the spool's first-order lag.
+    const double y_target = y_des + params_.spool_gain_m_v * u_tvc;
+    const double u = held_command_inversion_voltage(params_, options_.dt_s, y_model_m_, y_target);
+    y_model_m_ = spool_decay_ * y_model_m_ + (1.0 - spool_decay_) * params_.spool_gain_m_v * u;
+    last_ = Diagnostics{y_des, dy_des, u, u_tvc, v_hat, positive};  // u_fl_v: the whole command
+    return u;
+  }
+  const double u_fl = spool_inversion_voltage(params_, y_des, dy_des);  // Eq 20
   last_ = Diagnostics{y_des, dy_des, u_fl, u_tvc, v_hat, positive};
   return std::clamp(u_fl + u_tvc, -params_.valve_limit_v, params_.valve_limit_v);
 }

@@ -28,6 +28,14 @@ struct FlTvcOptions {
   TvcGains gains;           ///< Eq 24, SI
   double velocity_crossover_hz = 2.0;
   BranchSource branch = BranchSource::kPreviousDemand;
+  /// kPaper: Eq 20 (BDF4) spool inversion, TVC voltage added at the valve input.
+  /// kImproved (issue 8): the spool inversion is exact for a command held over the step
+  /// (held_command_inversion_voltage, from the controller's own model of the spool, Eq 1), and
+  /// the TVC acts on the spool target (C_sp * u_TVC added to y_des before the inversion), so
+  /// the spool lag tau_sp no longer sits inside the TVC loop: the loop is an integrator
+  /// instead of the lightly damped second-order pole of the paper variant (~57.6 Hz for
+  /// gains 1/0.5/0.25).
+  Variant variant = Variant::kPaper;
 
   /// kFlTvc -> TVC on, kFl -> off; anything else throws std::invalid_argument.
   static FlTvcOptions from_config(const ControllerConfig& cfg, double dt_s);
@@ -38,6 +46,9 @@ struct FlTvcOptions {
 ///   y_des = Eq 19 with measured x, P1, P2, the estimate v_hat and the setpoint's dp_des
 ///   u_FL  = Eq 20 with Eq 21 (BDF4) for dy_des/dt, clamped to +/- the valve limit
 ///   u     = u_FL + u_TVC (Eq 24, if enabled), clamped to +/- the valve limit.
+/// Variant::kImproved replaces the last two lines (see FlTvcOptions::variant):
+///   y_tgt = y_des + C_sp u_TVC;  u = held-command inversion from y_model to y_tgt;
+///   y_model <- exp(-dt/tau) y_model + (1 - exp(-dt/tau)) C_sp u.
 class FlTvcController final : public CycleController {
  public:
   /// What the last update() computed, for recording and tests.
@@ -64,6 +75,8 @@ class FlTvcController final : public CycleController {
   Bdf4Differentiator bdf4_;
   ComplementaryVelocityFilter velocity_;
   double y_prev_m_ = 0.0;
+  double y_model_m_ = 0.0;    ///< kImproved: spool predicted by Eq 1 from the commands written
+  double spool_decay_ = 0.0;  ///< exp(-dt/tau_sp), identified tau
   Diagnostics last_;
 };
 

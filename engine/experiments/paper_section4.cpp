@@ -4,13 +4,16 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 #include "engine/control/classical.hpp"
-#include "engine/control/fl_tvc_controller.hpp"
 #include "engine/io/simulated_plant.hpp"
+#include "engine/jobs/job_builder.hpp"
 #include "engine/plant/linear_model.hpp"
+#include "engine/rt/loop.hpp"
 #include "engine/signal/integration.hpp"
 #include "engine/sysid/identification.hpp"
 
@@ -38,8 +41,45 @@ constexpr PaperRow kTable2[] = {
     {"tau_sp", 2.017e-1, 4.608},
 };
 
-// One closed-loop (or feed-forward) run on the simulator, with the stroke interlock of the
-// real-time loop: the run stops at the first sample whose measured |x| exceeds the limit.
+// The simulated plant behind io::Plant, recording the simulator's truth once per cycle (in
+// write(), which the cycle calls exactly once, between read() and advance()): the paper's
+// figures are against the true table acceleration, which no controller may see. The
+// controller itself only gets read(), i.e. the (noisy) sensors.
+class TruthRecorder final : public io::Plant {
+ public:
+  TruthRecorder(io::SimulatedPlant& p, std::size_t cycles, bool keep) : p_(p), keep_(keep) {
+    a_.reserve(cycles);
+    x_.reserve(cycles);
+    if (keep) {
+      spool_.reserve(cycles);
+      force_.reserve(cycles + 1);
+    }
+  }
+  void reset() override { p_.reset(); }
+  [[nodiscard]] io::Measurements read() const noexcept override { return p_.read(); }
+  void write(double valve_v) noexcept override {
+    const auto& s = p_.true_state();
+    if (a_.size() < a_.capacity()) {
+      a_.push_back(p_.true_table_accel_m_s2());
+      x_.push_back(s.table_x_m());
+      if (keep_) {
+        spool_.push_back(s.spool_m);
+        force_.push_back(p_.params().hydraulic.area_m2 * (s.p1_pa - s.p2_pa));
+      }
+    }
+    p_.write(valve_v);
+  }
+  void advance() noexcept override { p_.advance(); }
+  [[nodiscard]] double dt_s() const noexcept override { return p_.dt_s(); }
+  [[nodiscard]] io::PlantKind kind() const noexcept override { return p_.kind(); }
+
+  std::vector<double> a_, x_, spool_, force_;
+
+ private:
+  io::SimulatedPlant& p_;
+  bool keep_;
+};
+
 struct RunOut {
   double rms = 0.0, rms_meas = 0.0;
   RunStatus status = RunStatus::kCompleted;
@@ -49,62 +89,51 @@ struct RunOut {
   RunHistory hist;
 };
 
-RunOut run_once(io::SimulatedPlant& plant, control::CycleController& c,
-                const std::vector<control::Setpoint>& sp, double stroke_limit_m, bool keep,
-                const control::FlTvcController* fl) {
+// One job through the real-time loop's cycle code (rt::run_blocking): the same interlocks,
+// fades and abort path as the service.
+RunOut run_job(io::SimulatedPlant& plant, rt::Job& job, io::NoiseSettings noise, bool keep) {
+  plant.set_noise(noise);
   plant.reset();
-  c.reset();
-  const std::size_t n = sp.size();
   const double dt = plant.dt_s();
-  const double aw = plant.params().hydraulic.area_m2;
+  TruthRecorder rec(plant, job.max_cycles(dt), keep);
+  rt::LoopConfig cfg;
+  cfg.pacing = rt::Pacing::kFast;
+  cfg.lock_memory = false;
+  const rt::JobStatus st = rt::run_blocking(rec, job, cfg);
   RunOut out;
-  out.a_meas.assign(n, 0.0);
-  if (keep) {
-    out.hist.a_m_s2.reserve(n);
-    out.hist.x_m.reserve(n);
-    out.hist.u_v.reserve(n);
-    out.hist.spool_m.reserve(n);
-    out.hist.dp_n_s.reserve(n);
-    if (fl) out.hist.y_des_m.reserve(n);
-  }
+  const std::size_t n = std::min(job.samples_executed, rec.a_.size());
+  const auto& r = job.recording;
   double e2 = 0.0, em2 = 0.0;
-  std::size_t done = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const io::Measurements m = plant.read();
-    if (!(std::abs(m.x_m) <= stroke_limit_m)) {  // also catches NaN
-      out.status = RunStatus::kAborted;
-      out.reason = "stroke_limit";
-      break;
-    }
-    const auto& s = plant.true_state();
-    const double a_true = plant.true_table_accel_m_s2();
-    const double e = sp[i].a_ref_m_s2 - a_true;
-    const double em = sp[i].a_ref_m_s2 - m.a_m_s2;
+    const double e = r.aref[i] - rec.a_[i];
     e2 += e * e;
-    em2 += em * em;
-    out.a_meas[i] = m.a_m_s2;
-    out.peak_x = std::max(out.peak_x, std::abs(s.table_x_m()));
-    const double f0 = aw * (s.p1_pa - s.p2_pa);
-    const double u = c.update(m, sp[i]);
-    plant.write(u);
-    if (keep) {
-      out.hist.a_m_s2.push_back(a_true);
-      out.hist.x_m.push_back(s.table_x_m());
-      out.hist.u_v.push_back(u);
-      out.hist.spool_m.push_back(s.spool_m);
-      if (fl) out.hist.y_des_m.push_back(fl->last().y_des_m);
-    }
-    plant.advance();
-    if (keep) {
-      const auto& s1 = plant.true_state();
-      out.hist.dp_n_s.push_back((aw * (s1.p1_pa - s1.p2_pa) - f0) / dt);
-    }
-    ++done;
+    em2 += r.err[i] * r.err[i];
   }
-  out.stop_t = static_cast<double>(done) * dt;
-  const double nd = static_cast<double>(std::max<std::size_t>(done, 1));
+  for (double x : rec.x_) out.peak_x = std::max(out.peak_x, std::abs(x));  // settle included
+  const double nd = static_cast<double>(std::max<std::size_t>(n, 1));
   out.rms = std::sqrt(e2 / nd);
   out.rms_meas = std::sqrt(em2 / nd);
+  out.stop_t = static_cast<double>(n) * dt;
+  if (st != rt::JobStatus::kCompleted) {
+    out.status = RunStatus::kAborted;
+    out.reason = job.abort.trip.reason == rt::TripReason::kStroke
+                     ? "stroke_limit"
+                     : std::string(rt::to_string(job.abort.trip.reason));
+  }
+  out.a_meas.assign(job.setpoints.size(), 0.0);
+  std::copy_n(r.a.begin(), n, out.a_meas.begin());
+  if (keep) {
+    out.hist.a_m_s2.assign(rec.a_.begin(), rec.a_.begin() + static_cast<std::ptrdiff_t>(n));
+    out.hist.x_m.assign(rec.x_.begin(), rec.x_.begin() + static_cast<std::ptrdiff_t>(n));
+    out.hist.spool_m.assign(rec.spool_.begin(),
+                            rec.spool_.begin() + static_cast<std::ptrdiff_t>(n));
+    out.hist.u_v.assign(r.u.begin(), r.u.begin() + static_cast<std::ptrdiff_t>(n));
+    out.hist.dp_n_s.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double f1 = i + 1 < rec.force_.size() ? rec.force_[i + 1] : rec.force_[i];
+      out.hist.dp_n_s[i] = (f1 - rec.force_[i]) / dt;
+    }
+  }
   return out;
 }
 
@@ -117,12 +146,6 @@ void record(ScenarioOutcome& sc, RunOut&& r, double wall, bool first) {
   sc.peak_displacement_m.push_back(r.peak_x);
   sc.wall_time_s.push_back(wall);
   if (first) sc.history = std::move(r.hist);
-}
-
-control::FlParams fl_params(const sysid::HydraulicEstimate& est, const plant::PlantParams& pp) {
-  const auto& h = pp.hydraulic;  // only the known quantities: v0, Ps, PR, valve limit
-  return control::FlParams::from_estimate(est, h.chamber_volume_m3, h.supply_pressure_pa,
-                                          h.return_pressure_pa, h.valve_input_limit_v);
 }
 
 void add_hydraulic_rows(IdentificationOutcome& out, const sysid::HydraulicEstimate& e,
@@ -158,41 +181,144 @@ bool wanted(const Section4Options& o, const std::string& name) {
   return o.only.empty() || std::find(o.only.begin(), o.only.end(), name) != o.only.end();
 }
 
+rt::InterlockLimits limits_of(const Section4Options& o) {
+  rt::InterlockLimits l;
+  l.stroke_limit_m = o.stroke_limit_m;
+  return l;
+}
+
+// Identification (3.2) as the service runs it: the excitation job through the loop's cycle
+// code, then the post-processing of its record.
+sysid::IdentificationResult identify_via_job(io::SimulatedPlant& plant,
+                                             const sysid::IdentificationSettings& ids,
+                                             const plant::PlantParams& known_params,
+                                             const rt::InterlockLimits& limits,
+                                             io::NoiseSettings noise,
+                                             const sysid::HydraulicLsOptions& ls) {
+  const jobs::KnownPlant known = jobs::KnownPlant::from(known_params);
+  auto job = jobs::build_identification_job(ids, known, limits, 1);
+  plant.set_noise(noise);
+  plant.reset();
+  rt::LoopConfig cfg;
+  cfg.pacing = rt::Pacing::kFast;
+  cfg.lock_memory = false;
+  const rt::JobStatus st = rt::run_blocking(plant, *job, cfg);
+  if (st != rt::JobStatus::kCompleted) {
+    std::ostringstream os;
+    os << "identification job stopped: " << rt::to_string(st) << " ("
+       << rt::to_string(job->abort.trip.reason) << " at " << job->abort.t_s << " s)";
+    throw std::runtime_error(os.str());
+  }
+  return sysid::identify_from_record(jobs::identification_record(*job, ids), ids, known_params, ls);
+}
+
+// The references and plants of the robustness table.
+struct CaseSpec {
+  const char* name;
+  const char* description;
+  double mass_scale = 1.0, stiffness_scale = 1.0, damping = 0.05;
+  int reference = 0;  // 0 random (Section 4), 1 sine sweep, 2 earthquake-like
+  // Lower edge of the reference's band for the drift-free integration of d_ref, v_ref: a
+  // property of the reference (RunInputs::band_lo_hz), not a controller tuning. 0: the
+  // Section 4 value.
+  double band_lo_hz = 0.0;
+};
+constexpr CaseSpec kCases[] = {
+    {"storey_mass_x0.5", "storey mass x0.5, Section 4 reference", 0.5, 1.0, 0.05, 0},
+    {"storey_mass_x2", "storey mass x2, Section 4 reference", 2.0, 1.0, 0.05, 0},
+    {"stiffness_x0.5", "storey stiffness x0.5, Section 4 reference", 1.0, 0.5, 0.05, 0},
+    {"stiffness_x2", "storey stiffness x2, Section 4 reference", 1.0, 2.0, 0.05, 0},
+    {"damping_2pct", "modal damping 2 %, Section 4 reference", 1.0, 1.0, 0.02, 0},
+    {"damping_10pct", "modal damping 10 %, Section 4 reference", 1.0, 1.0, 0.10, 0},
+    {"sine_sweep_1_80hz",
+     "log sine sweep 1-80 Hz, 20 s, 10 m/s^2 above 3 Hz (constant 28 mm displacement below)", 1.0,
+     1.0, 0.05, 1},
+    {"earthquake_0.5g",
+     "synthetic earthquake: 0.4-20 Hz filtered noise, 2 s rise / 6 s strong / decay, 0.5 g peak",
+     1.0, 1.0, 0.05, 2, 0.2},
+};
+
 }  // namespace
+
+std::vector<double> robustness_reference(int kind, double duration_s, double dt_s,
+                                         std::uint64_t seed) {
+  const auto n = static_cast<std::size_t>(std::llround(duration_s / dt_s));
+  if (kind != 1 && kind != 2) {
+    throw std::invalid_argument(
+        "robustness_reference: kind must be 1 (sweep) or 2 (earthquake), got " +
+        std::to_string(kind));
+  }
+  std::vector<double> a;
+  if (kind == 1) {
+    a = signal::sine_sweep(1.0, 80.0, duration_s, 1.0, dt_s, signal::SweepKind::kLogarithmic, 0.5);
+    a.resize(n, 0.0);
+    // Acceleration 10 m/s^2 where the stroke allows it; below 3 Hz the amplitude falls as f^2
+    // so the displacement stays at 28 mm.
+    for (std::size_t i = 0; i < n; ++i) {
+      const double t = static_cast<double>(i) * dt_s;
+      const double f = std::pow(80.0, t / duration_s);
+      a[i] *= 10.0 * std::min(1.0, (f / 3.0) * (f / 3.0));
+    }
+    return a;
+  }
+  a = signal::band_limited_random(n, dt_s, 0.4, 20.0, seed);
+  double peak = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) * dt_s;
+    const double env = t < 2.0   ? 0.5 * (1.0 - std::cos(std::numbers::pi * t / 2.0))
+                       : t < 8.0 ? 1.0
+                                 : std::exp(-(t - 8.0) / 2.5);
+    const double tail = t > duration_s - 1.0
+                            ? 0.5 * (1.0 + std::cos(std::numbers::pi * (t - duration_s + 1.0)))
+                            : 1.0;
+    a[i] *= env * tail;
+    peak = std::max(peak, std::abs(a[i]));
+  }
+  for (double& v : a) v *= 0.5 * 9.81 / peak;
+  return a;
+}
 
 Section4Result run_paper_section4(const Section4Options& opt) {
   if (opt.seeds < 1 || opt.classical_iterations < 1 || !(opt.stroke_limit_m > 0.0) ||
-      !(opt.stroke_limit_m < opt.plant.hydraulic.end_stop_m())) {
+      !(opt.stroke_limit_m < opt.plant.hydraulic.end_stop_m()) || !(opt.fade_s >= 0.0)) {
     std::ostringstream os;
     os << "paper_section4: seeds=" << opt.seeds
        << " (>= 1), classical_iterations=" << opt.classical_iterations
        << " (>= 1), stroke_limit_m=" << opt.stroke_limit_m << " (in (0, "
-       << opt.plant.hydraulic.end_stop_m() << "))";
+       << opt.plant.hydraulic.end_stop_m() << ")), fade_s=" << opt.fade_s << " (>= 0)";
     throw std::invalid_argument(os.str());
   }
   Section4Result res;
   res.options = opt;
   res.dt_s = opt.plant.dt_s;
   const double dt = opt.plant.dt_s;
+  const jobs::KnownPlant known = jobs::KnownPlant::from(opt.plant);
+  const rt::InterlockLimits limits = limits_of(opt);
 
-  const char* names[] = {"fl_no_tvc",       "fl_tvc",
-                         "fl_tvc_noise",    "fl_tvc_noise_high_gains",
-                         "classical_iter1", "classical_iter5"};
-  const double paper[] = {0.55, 0.087, 0.403, 0.1154, 1.484, 0.0};
-  for (int i = 0; i < 6; ++i) {
+  const char* names[] = {"fl_no_tvc",
+                         "fl_tvc",
+                         "fl_tvc_noise",
+                         "fl_tvc_noise_high_gains",
+                         "classical_iter1",
+                         "classical_iter5",
+                         "fl_tvc_noise_recommended_gains"};
+  const double paper[] = {0.55, 0.087, 0.403, 0.1154, 1.484, 0.0, 0.0};
+  for (int i = 0; i < 7; ++i) {
     if (!wanted(opt, names[i])) continue;
     ScenarioOutcome sc;
     sc.name = names[i];
     sc.paper_m_s2 = paper[i];
-    res.scenarios.push_back(std::move(sc));
+    if (i < 6) res.scenarios.push_back(sc);
+    if (opt.improved) res.improved_scenarios.push_back(sc);
   }
-  auto scenario = [&](const char* name) -> ScenarioOutcome* {
-    for (auto& s : res.scenarios)
+  auto scenario = [](std::vector<ScenarioOutcome>& v, const char* name) -> ScenarioOutcome* {
+    for (auto& s : v)
       if (s.name == name) return &s;
     return nullptr;
   };
 
   io::SimulatedPlant plant(opt.plant);
+  std::uint64_t job_id = 1;
   for (int rep = 0; rep < opt.seeds; ++rep) {
     const std::uint64_t seed = opt.base_seed + static_cast<std::uint64_t>(rep);
     const bool first = rep == 0;
@@ -202,90 +328,158 @@ Section4Result run_paper_section4(const Section4Options& opt) {
     sysid::IdentificationSettings ids = opt.identification;
     ids.seed = seed;
     ids.estimator = sysid::Estimator::kH1;
-    plant.set_noise({false, seed});
     auto t0 = Clock::now();
-    sysid::IdentificationResult id_clean = sysid::identify(plant, ids, opt.plant);
+    sysid::IdentificationResult id_clean =
+        identify_via_job(plant, ids, opt.plant, limits, {false, seed}, {});
     res.noise_free.wall_time_s.push_back(seconds_since(t0));
     add_hydraulic_rows(res.noise_free, id_clean.hydraulics, opt.plant, false);
 
     ids.estimator = sysid::Estimator::kHv;
-    plant.set_noise({true, seed * 7919 + 1});
     sysid::HydraulicLsOptions ls;
     ls.lowpass_hz = 50.0;  // zero-phase low-pass of the regressors when noisy (model.md)
     t0 = Clock::now();
-    sysid::IdentificationResult id_noisy = sysid::identify(plant, ids, opt.plant, ls);
+    sysid::IdentificationResult id_noisy =
+        identify_via_job(plant, ids, opt.plant, limits, {true, seed * 7919 + 1}, ls);
     res.noisy.wall_time_s.push_back(seconds_since(t0));
     add_hydraulic_rows(res.noisy, id_noisy.hydraulics, opt.plant, true);
 
-    // --- Reference (4.1) and its drift-free integrals for the TVC.
+    // --- Reference (4.1).
     signal::RandomReferenceSpec rs = opt.reference;
     rs.dt_s = dt;
     rs.seed = seed;
     const std::vector<double> a_ref = signal::random_reference(rs);
-    const signal::IntegratedMotion mot = signal::integrate_band_limited(
-        a_ref, dt, opt.integration_band_lo_hz, opt.integration_band_hi_hz);
 
-    // --- Drives (3.3): one per identification; classical d0 (4.2).
-    const auto dp_clean = control::fl_drive(a_ref, dt, id_clean.response, opt.convolution);
-    const auto dp_noisy = control::fl_drive(a_ref, dt, id_noisy.response, opt.convolution);
-    const auto sp_clean =
-        control::make_fl_setpoints(a_ref, mot.velocity, mot.displacement, dp_clean);
-    const auto sp_noisy =
-        control::make_fl_setpoints(a_ref, mot.velocity, mot.displacement, dp_noisy);
-
-    auto run_fl = [&](const char* name, const sysid::IdentificationResult& id,
-                      const std::vector<control::Setpoint>& sp, bool noise, bool tvc,
-                      control::TvcGains gains, std::uint64_t noise_seed,
-                      const std::vector<double>& drive) {
-      ScenarioOutcome* sc = scenario(name);
-      if (!sc) return;
-      control::FlTvcOptions o;
-      o.dt_s = dt;
-      o.tvc_enabled = tvc;
-      o.gains = gains;
-      o.velocity_crossover_hz = opt.velocity_crossover_hz;
-      control::FlTvcController c(fl_params(id.hydraulics, opt.plant), o);
-      plant.set_noise({noise, noise_seed});
-      const auto t = Clock::now();
-      RunOut r = run_once(plant, c, sp, opt.stroke_limit_m, keep, &c);
-      record(*sc, std::move(r), seconds_since(t), keep);
-      if (keep) sc->drive = drive;
+    auto inputs = [&](control::ControllerKind kind, control::Variant v, control::TvcGains g) {
+      jobs::RunInputs in;
+      in.a_ref_m_s2 = a_ref;
+      in.band_lo_hz = opt.integration_band_lo_hz;
+      in.band_hi_hz = opt.integration_band_hi_hz;
+      in.controller.kind = kind;
+      in.controller.variant = v;
+      in.controller.tvc = g;
+      in.controller.velocity_crossover_hz = opt.velocity_crossover_hz;
+      in.controller.classical_gain = opt.classical_gain;
+      in.fade_in_s = opt.fade_s;
+      in.fade_out_s = opt.fade_s;
+      in.limits = limits;
+      return in;
     };
-    const std::uint64_t ns = seed * 104729;
-    run_fl("fl_no_tvc", id_clean, sp_clean, false, false, opt.gains, ns + 1, dp_clean);
-    run_fl("fl_tvc", id_clean, sp_clean, false, true, opt.gains, ns + 2, dp_clean);
-    run_fl("fl_tvc_noise", id_noisy, sp_noisy, true, true, opt.gains, ns + 3, dp_noisy);
-    run_fl("fl_tvc_noise_high_gains", id_noisy, sp_noisy, true, true, opt.high_gains, ns + 4,
-           dp_noisy);
 
-    // --- Classical method (4.2), noise-free, voltage IF from the noise-free H1.
-    ScenarioOutcome* c1 = scenario("classical_iter1");
-    ScenarioOutcome* c5 = scenario("classical_iter5");
-    if (c1 || c5) {
-      plant.set_noise({false, ns + 5});
-      control::FeedForwardController ff;
-      std::vector<double> drive =
-          control::classical_initial_drive(a_ref, dt, id_clean.voltage_response, opt.convolution);
-      const int iters = c5 ? opt.classical_iterations : 1;
-      for (int it = 1; it <= iters; ++it) {
-        const auto sp = control::make_feedforward_setpoints(a_ref, drive);
+    for (const control::Variant variant : {control::Variant::kPaper, control::Variant::kImproved}) {
+      const bool imp = variant == control::Variant::kImproved;
+      if (imp && !opt.improved) continue;
+      auto& scs = imp ? res.improved_scenarios : res.scenarios;
+      auto run_fl = [&](const char* name, const sysid::IdentificationResult& id, bool noise,
+                        bool tvc, control::TvcGains gains, std::uint64_t noise_seed) {
+        ScenarioOutcome* sc = scenario(scs, name);
+        if (!sc) return;
+        const auto in = inputs(tvc ? control::ControllerKind::kFlTvc : control::ControllerKind::kFl,
+                               variant, gains);
+        auto job = jobs::build_run_job(in, known, &id, job_id++);
         const auto t = Clock::now();
-        const bool keep_this = keep && (it == 1 || it == iters);
-        RunOut r = run_once(plant, ff, sp, opt.stroke_limit_m, keep_this, nullptr);
-        const double wall = seconds_since(t);
-        std::vector<double> a_meas = r.a_meas;
-        if (it == 1 && c1) {
-          record(*c1, RunOut(r), wall, keep);
-          if (keep) c1->drive = drive;
+        RunOut r = run_job(plant, *job, {noise, noise_seed}, keep);
+        if (keep) {
+          r.hist.y_des_m.clear();  // Eq 19's demand is internal to the controller
+          sc->drive.resize(job->setpoints.size());
+          for (std::size_t i = 0; i < job->setpoints.size(); ++i)
+            sc->drive[i] = job->setpoints[i].dp_des_n_s;
         }
-        if (it == iters && c5) {
-          record(*c5, std::move(r), wall, keep);
-          if (keep) c5->drive = drive;
+        record(*sc, std::move(r), seconds_since(t), keep);
+      };
+      const std::uint64_t ns = seed * 104729;
+      run_fl("fl_no_tvc", id_clean, false, false, opt.gains, ns + 1);
+      run_fl("fl_tvc", id_clean, false, true, opt.gains, ns + 2);
+      run_fl("fl_tvc_noise", id_noisy, true, true, opt.gains, ns + 3);
+      run_fl("fl_tvc_noise_high_gains", id_noisy, true, true, opt.high_gains, ns + 4);
+      if (imp) {
+        run_fl("fl_tvc_noise_recommended_gains", id_noisy, true, true, opt.recommended_gains,
+               ns + 4);
+      }
+
+      // --- Classical method (4.2), noise-free, voltage IF from the noise-free H1.
+      ScenarioOutcome* c1 = scenario(scs, "classical_iter1");
+      ScenarioOutcome* c5 = scenario(scs, "classical_iter5");
+      if (c1 || c5) {
+        const auto convolution =
+            imp ? control::DriveConvolution::kLinear : control::DriveConvolution::kCircular;
+        std::vector<double> drive;  // empty: build_run_job computes d0 = IF a_ref
+        const int iters = c5 ? opt.classical_iterations : 1;
+        for (int it = 1; it <= iters; ++it) {
+          auto in = inputs(control::ControllerKind::kClassical, variant, opt.gains);
+          in.drive_v = drive;
+          auto job = jobs::build_run_job(in, known, &id_clean, job_id++);
+          if (drive.empty()) {
+            drive.resize(job->setpoints.size());
+            for (std::size_t i = 0; i < drive.size(); ++i) drive[i] = job->setpoints[i].u_ff_v;
+          }
+          const auto t = Clock::now();
+          const bool keep_this = keep && (it == 1 || it == iters);
+          RunOut r = run_job(plant, *job, {false, ns + 5}, keep_this);
+          const double wall = seconds_since(t);
+          std::vector<double> a_meas = r.a_meas;
+          if (it == 1 && c1) {
+            record(*c1, RunOut(r), wall, keep);
+            if (keep) c1->drive = drive;
+          }
+          if (it == iters && c5) {
+            record(*c5, std::move(r), wall, keep);
+            if (keep) c5->drive = drive;
+          }
+          if (it < iters) {
+            drive = control::classical_next_drive(drive, a_ref, a_meas, opt.classical_gain, dt,
+                                                  id_clean.voltage_response, convolution);
+          }
         }
-        if (it < iters) {
-          drive = control::classical_next_drive(drive, a_ref, a_meas, opt.classical_gain, dt,
-                                                id_clean.voltage_response, opt.convolution);
+      }
+    }
+
+    // --- Robustness (issue 8): other buildings and references, noise on, no retuning.
+    if (opt.robustness) {
+      int ci = 0;
+      for (const CaseSpec& cs : kCases) {
+        ++ci;
+        if (first) {
+          RobustnessCase rc;
+          rc.name = cs.name;
+          rc.description = cs.description;
+          res.robustness.push_back(rc);
         }
+        RobustnessCase& rc = res.robustness[static_cast<std::size_t>(ci - 1)];
+        plant::PlantParams pp = opt.plant;
+        pp.structure.storey_mass_kg *= cs.mass_scale;
+        pp.structure.storey_stiffness_n_m *= cs.stiffness_scale;
+        pp.structure.modal_damping_ratio = cs.damping;
+        const bool same_plant = cs.mass_scale == 1.0 && cs.stiffness_scale == 1.0 &&
+                                cs.damping == opt.plant.structure.modal_damping_ratio;
+        io::SimulatedPlant case_plant(pp);
+        const std::uint64_t cseed = seed * 1000003 + static_cast<std::uint64_t>(ci);
+        sysid::IdentificationSettings cids = opt.identification;
+        cids.seed = cseed;
+        cids.estimator = sysid::Estimator::kHv;
+        const sysid::IdentificationResult id =
+            same_plant ? id_noisy
+                       : identify_via_job(case_plant, cids, pp, limits, {true, cseed + 17}, ls);
+        std::vector<double> a =
+            cs.reference == 0
+                ? a_ref
+                : robustness_reference(cs.reference, opt.reference.duration_s, dt, cseed);
+        const auto stats = signal::reference_stats(
+            a, dt, cs.band_lo_hz > 0.0 ? cs.band_lo_hz : opt.integration_band_lo_hz,
+            opt.integration_band_hi_hz);
+        rc.reference_peak_accel_m_s2 = stats.peak_accel_m_s2;
+        rc.reference_peak_displacement_m = stats.peak_displacement_m;
+        auto run_case = [&](ScenarioOutcome& sc, control::Variant v, control::TvcGains g) {
+          auto in = inputs(control::ControllerKind::kFlTvc, v, g);
+          in.a_ref_m_s2 = a;
+          if (cs.band_lo_hz > 0.0) in.band_lo_hz = cs.band_lo_hz;
+          auto job = jobs::build_run_job(in, known, &id, job_id++);
+          const auto t = Clock::now();
+          RunOut r = run_job(case_plant, *job, {true, cseed + 29}, false);
+          record(sc, std::move(r), seconds_since(t), false);
+        };
+        run_case(rc.paper, control::Variant::kPaper, opt.gains);
+        run_case(rc.improved, control::Variant::kImproved, opt.gains);
+        run_case(rc.improved_recommended, control::Variant::kImproved, opt.recommended_gains);
       }
     }
 
@@ -301,6 +495,8 @@ Section4Result run_paper_section4(const Section4Options& opt) {
         o->voltage_model = plant::accel_over_voltage(plant::linearize_mid_stroke(opt.plant), f);
       }
       if (opt.keep_histories) {
+        const signal::IntegratedMotion mot = signal::integrate_band_limited(
+            a_ref, dt, opt.integration_band_lo_hz, opt.integration_band_hi_hz);
         res.a_ref_m_s2 = a_ref;
         res.d_ref_m = mot.displacement;
         res.v_ref_m_s = mot.velocity;

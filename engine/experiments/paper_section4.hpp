@@ -29,7 +29,20 @@ struct Section4Options {
   control::TvcGains gains{1.0, 0.5, 0.25};      ///< Sections 4.1-4.2
   control::TvcGains high_gains{3.0, 2.0, 1.0};  ///< fourth set of 4.1
   double velocity_crossover_hz = 2.0;
-  control::DriveConvolution convolution = control::DriveConvolution::kCircular;  ///< paper
+  /// Also run every scenario with control::Variant::kImproved (Section4Result::improved_scenarios).
+  bool improved = true;
+  /// TVC gains recommended for the improved variant with noise (scenario
+  /// fl_tvc_noise_recommended_gains of improved_scenarios, and the robustness table). With the
+  /// TVC on the spool target the loop is about (C_sp F1/M)(Ka + Kv/s + Kd/s^2) e^{-1.5 s dt}/s:
+  /// (1, 0.5, 0.25) crosses over at 209-344 Hz (M 5080-3080 kg) with >= 71 deg phase and
+  /// >= 13.7 dB gain margin; (3, 2, 1) keeps only 16 deg / 1.7 dB and tracks worse (0.025 vs
+  /// 0.015 m/s^2 with noise).
+  control::TvcGains recommended_gains{1.0, 0.5, 0.25};
+  /// Run the robustness table (other buildings, sine sweep, earthquake-like record, noise on).
+  bool robustness = false;
+  /// Fade-in/out of every run job (rt::Job). 0 for the paper's numbers: the Hann-windowed
+  /// reference starts and ends at rest by itself.
+  double fade_s = 0.0;
   int classical_iterations = 5;
   double classical_gain = 0.5;
   /// Stroke interlock: a run is stopped when |x measured| exceeds this (inside the end stops at
@@ -74,6 +87,18 @@ struct ScenarioOutcome {
   std::vector<double> drive;
 };
 
+/// One row of the robustness table: a changed building or reference, noise on (identification
+/// with Hv and run), the same controller settings for every case (no retuning).
+struct RobustnessCase {
+  std::string name;  ///< e.g. storey_mass_x0.5, sine_sweep_1_80hz, earthquake_0.5g
+  std::string description;
+  ScenarioOutcome paper;                 ///< Variant::kPaper, gains (1, 0.5, 0.25)
+  ScenarioOutcome improved;              ///< Variant::kImproved, gains (1, 0.5, 0.25)
+  ScenarioOutcome improved_recommended;  ///< Variant::kImproved, recommended_gains
+  double reference_peak_accel_m_s2 = 0.0;
+  double reference_peak_displacement_m = 0.0;
+};
+
 struct HydraulicRow {
   std::string name;                   ///< Aw, beta, Cd_Ksv_sqrt_2_rho, Cp, mp, C_sp, tau_sp
   std::vector<double> identified;     ///< one per repetition
@@ -95,13 +120,24 @@ struct Section4Result {
   signal::ReferenceStats reference;  ///< repetition 0
   std::vector<double> a_ref_m_s2;    ///< repetition 0, full rate (if keep_histories)
   std::vector<double> d_ref_m, v_ref_m_s;
-  IdentificationOutcome noise_free;  ///< H1
-  IdentificationOutcome noisy;       ///< Hv
-  std::vector<ScenarioOutcome> scenarios;
+  IdentificationOutcome noise_free;                 ///< H1
+  IdentificationOutcome noisy;                      ///< Hv
+  std::vector<ScenarioOutcome> scenarios;           ///< control::Variant::kPaper
+  std::vector<ScenarioOutcome> improved_scenarios;  ///< same names, control::Variant::kImproved
+  std::vector<RobustnessCase> robustness;
   double dt_s = 1e-4;
 };
 
-/// Runs everything. Throws std::invalid_argument on bad options.
+/// The robustness table's references at dt_s: kind 1 a log sine sweep 1-80 Hz (10 m/s^2 above
+/// 3 Hz, falling as f^2 below so the displacement stays about 28 mm), kind 2 an earthquake-like
+/// record (band-limited 0.4-20 Hz gaussian noise under a 2 s rise / 6 s strong / exponential
+/// decay envelope, scaled to a 0.5 g peak). Throws std::invalid_argument for other kinds.
+[[nodiscard]] std::vector<double> robustness_reference(int kind, double duration_s, double dt_s,
+                                                       std::uint64_t seed);
+
+/// Runs everything. Every job is built by jobs::build_run_job / build_identification_job and
+/// executed by rt::run_blocking: the reproduction and the service run the same code.
+/// Throws std::invalid_argument on bad options.
 [[nodiscard]] Section4Result run_paper_section4(const Section4Options& options);
 
 }  // namespace shakelab::experiments

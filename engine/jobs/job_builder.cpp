@@ -9,6 +9,7 @@
 #include "engine/control/drive.hpp"
 #include "engine/control/feedback_linearization.hpp"
 #include "engine/control/fl_tvc_controller.hpp"
+#include "engine/control/response_shaping.hpp"
 #include "engine/signal/fft.hpp"
 #include "engine/signal/integration.hpp"
 #include "engine/sysid/excitation.hpp"
@@ -66,8 +67,15 @@ std::unique_ptr<rt::Job> build_run_job(const RunInputs& in, const KnownPlant& kn
       require_identification(ident, "fl_tvc/fl");
       const auto motion =
           signal::integrate_band_limited(a, known.dt_s, in.band_lo_hz, in.band_hi_hz);
+      const bool improved = in.controller.variant == control::Variant::kImproved;
+      // Improved: the IF advanced one step and frequency-smoothed above 20 Hz
+      // (control/response_shaping.hpp), then convolved linearly.
+      const control::ResponseShaping shaping;
       const auto dp =
-          control::fl_drive(a, known.dt_s, ident->response, convolution_of(in.controller.variant));
+          control::fl_drive(a, known.dt_s,
+                            improved ? control::shape_response(ident->response, known.dt_s, shaping)
+                                     : ident->response,
+                            convolution_of(in.controller.variant));
       job->setpoints = control::make_fl_setpoints(a, motion.velocity, motion.displacement, dp);
       const auto fl = control::FlParams::from_estimate(
           ident->hydraulics, known.chamber_volume_m3, known.supply_pressure_pa,

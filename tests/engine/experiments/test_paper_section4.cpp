@@ -4,11 +4,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "engine/experiments/paper_section4.hpp"
 
 namespace shakelab::experiments {
 namespace {
+
+// Improved fl_tvc on the short case measured 0.043 m/s^2 (paper variant 0.222); a factor ~2.
+constexpr double kImprovedNoiseFreeBound = 0.08;
 
 Section4Options short_options() {
   Section4Options o;
@@ -58,6 +62,29 @@ TEST(PaperSection4, FiguresFiniteAndStopsInsideTheStroke) {
   }
   // With the TVC the table follows the reference to the end.
   for (const auto& s : r.scenarios)
+    if (s.name.rfind("fl_tvc", 0) == 0) EXPECT_EQ(s.status[0], RunStatus::kCompleted) << s.name;
+}
+
+TEST(PaperSection4, ImprovedVariantBeatsThePaperVariantOnTheShortCase) {
+  const Section4Result& r = first_run();
+  ASSERT_EQ(r.improved_scenarios.size(), 7u);
+  auto err = [](const std::vector<ScenarioOutcome>& v, const char* name) {
+    for (const auto& s : v)
+      if (s.name == name) return s.accel_error_rms_m_s2.at(0);
+    ADD_FAILURE() << name;
+    return 0.0;
+  };
+  for (const char* n : {"fl_tvc", "fl_tvc_noise", "fl_tvc_noise_high_gains"}) {
+    std::printf("%s: paper variant %.4f, improved %.4f m/s^2\n", n, err(r.scenarios, n),
+                err(r.improved_scenarios, n));
+  }
+  // Noise-free: deterministic. On this short case (2 s, 2 identification blocks, so the IF is
+  // coarser than Section 4's) the improved error is ~1/5 of the paper variant's; the bound
+  // and the ratio 0.3 leave room without letting a regression to the paper's level pass.
+  EXPECT_LT(err(r.improved_scenarios, "fl_tvc"), kImprovedNoiseFreeBound);
+  EXPECT_LT(err(r.improved_scenarios, "fl_tvc"), 0.3 * err(r.scenarios, "fl_tvc"));
+  EXPECT_LT(err(r.improved_scenarios, "fl_tvc_noise"), err(r.scenarios, "fl_tvc_noise"));
+  for (const auto& s : r.improved_scenarios)
     if (s.name.rfind("fl_tvc", 0) == 0) EXPECT_EQ(s.status[0], RunStatus::kCompleted) << s.name;
 }
 
