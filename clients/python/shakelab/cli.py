@@ -282,12 +282,11 @@ def cmd_export_frf(c: Client, a):
         text = uff.write_uff58(frf, funcs, title=f"ShakeLab identification {a.id}")
     else:
         text = uff.write_csv(frf, funcs)
-    out = a.out or f"identification-{a.id}.{'uff' if a.format == 'uff58' else 'csv'}"
-    if out == "-":
+    if not a.out or a.out == "-":  # stdout, so `export-frf 1 > ident1.uff` works
         sys.stdout.write(text)
     else:
-        Path(out).write_text(text)
-        print(f"wrote {out}: {len(frf.freq_hz)} frequencies, {', '.join(funcs)} ({a.format})")
+        Path(a.out).write_text(text)
+        print(f"wrote {a.out}: {len(frf.freq_hz)} frequencies, {', '.join(funcs)} ({a.format})")
 
 
 def cmd_watch(c: Client, a):
@@ -518,7 +517,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--format", choices=["uff58", "csv"], default="uff58")
     sp.add_argument("--functions", default="frf,if", help="comma-separated of af,frf,if,voltage_frf,"
                                                           "coherence (default %(default)s)")
-    sp.add_argument("--out", help="output file ('-' for stdout; default identification-ID.uff|csv)")
+    sp.add_argument("--out", help="output file (default: standard output)")
     sp.add_argument("--decimate", type=int)
     return p
 

@@ -107,6 +107,8 @@ def test_identification_report_and_export(server, approved_ident, tmp_path):
     else:
         got = vals[1::3] + 1j * vals[2::3]
     np.testing.assert_allclose(got, frf.frf, rtol=1e-11, atol=1e-300)
+    p = run_cli(server, "export-frf", approved_ident.id)  # no --out: UFF on stdout (README: > ident1.uff)
+    assert [d["n"] for d in read_uff58(p.stdout)] == [len(frf.freq_hz)] * 2
     csv_path = tmp_path / "x.csv"
     run_cli(server, "export-frf", approved_ident.id, "--format", "csv", "--out", csv_path,
             "--functions", "if,coherence")
