@@ -20,6 +20,12 @@ WebSocketSession::WebSocketSession(beast::tcp_stream&& stream, Hub& hub, double 
 WebSocketSession::~WebSocketSession() = default;
 
 void WebSocketSession::start(Request req) {
+  // A fixed send buffer keeps the bounded queue meaningful: left to autotuning, loopback and
+  // LAN sockets grow to 4 MiB (tcp_wmem max), i.e. ~25 s of 1 kHz frames a stalled client would
+  // still receive, stale, before the queue filled and drops were counted. 64 KiB (the kernel
+  // doubles it) is ~20 such frames and still sustains 1 kHz telemetry at 100 ms of RTT.
+  beast::error_code ec;
+  ws_.next_layer().socket().set_option(net::socket_base::send_buffer_size(kSendBufferBytes), ec);
   ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
   ws_.set_option(websocket::stream_base::decorator(
       [](websocket::response_type& res) { res.set(beast::http::field::server, "shakelab"); }));
@@ -28,10 +34,17 @@ void WebSocketSession::start(Request req) {
 }
 
 void WebSocketSession::on_accept(beast::error_code ec) {
-  if (ec) return;
+  if (ec) {
+    closed_ = true;
+    queue_.clear();
+    return;
+  }
   open_ = true;
   hub_.add(shared_from_this());
-  enqueue(std::make_shared<const std::string>(hello_), false);
+  // Messages posted before the handshake completed (the upgrade's initial state message) wait
+  // in the queue; hello goes out first.
+  queue_.push_front({std::make_shared<const std::string>(hello_), false});
+  do_write();
   do_read();
 }
 
@@ -66,7 +79,7 @@ void WebSocketSession::send_message(std::shared_ptr<const std::string> msg) {
 }
 
 void WebSocketSession::enqueue(std::shared_ptr<const std::string> msg, bool droppable) {
-  if (!open_) return;
+  if (closed_) return;
   if (droppable) {
     if (frames_queued_ >= queue_frames_) {
       // Drop the oldest queued frame that is not being written.
@@ -82,7 +95,7 @@ void WebSocketSession::enqueue(std::shared_ptr<const std::string> msg, bool drop
     ++frames_queued_;
   }
   queue_.push_back({std::move(msg), droppable});
-  if (queue_.size() == 1 && writing_.empty()) do_write();
+  if (open_ && queue_.size() == 1 && writing_.empty()) do_write();
 }
 
 void WebSocketSession::do_write() {
@@ -110,7 +123,8 @@ void WebSocketSession::on_write(beast::error_code ec, std::size_t) {
 }
 
 void WebSocketSession::close_out() {
-  if (!open_) return;
+  if (closed_) return;
+  closed_ = true;
   open_ = false;
   queue_.clear();
   frames_queued_ = 0;

@@ -41,6 +41,8 @@ class WebSocketSession : public Client, public std::enable_shared_from_this<WebS
   void on_write(boost::beast::error_code ec, std::size_t);
   void close_out();
 
+  static constexpr int kSendBufferBytes = 64 * 1024;  ///< SO_SNDBUF of the client's socket
+
   boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
   boost::beast::flat_buffer read_buf_;
   Hub& hub_;
@@ -55,7 +57,8 @@ class WebSocketSession : public Client, public std::enable_shared_from_this<WebS
   std::deque<Item> queue_;
   std::size_t frames_queued_ = 0;
   std::string writing_;
-  bool open_ = false;
+  bool open_ = false;    ///< handshake done: writes may start
+  bool closed_ = false;  ///< handshake failed or connection gone: nothing is queued any more
   std::atomic<std::uint64_t> dropped_{0};
 };
 
