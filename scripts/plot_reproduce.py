@@ -144,6 +144,27 @@ def main(d):
             series.append(("classical iter 5", c5["err_m_s2"], "-"))
         series.append(("FL+TVC", new["err_m_s2"], "-"))
         fig_time_freq(out, "fig28_error_classical_vs_new.png", t, series, "Acceleration error: classical vs new", "m/s^2")
+    # Issue 8: error spectra of the paper-faithful vs the improved variant, same scenario.
+    for name, title in [("fl_tvc", "noise-free, gains (1, 0.5, 0.25)"),
+                        ("fl_tvc_noise", "with noise, gains (1, 0.5, 0.25)"),
+                        ("fl_tvc_noise_high_gains", "with noise, gains (3, 2, 1)")]:
+        p, q = scen(name), scen("improved_" + name)
+        if p is None or q is None:
+            continue
+        fig, ax = plt.subplots(figsize=(9, 4.5))
+        dt = p["t_s"][1] - p["t_s"][0]
+        for label, x, style in [("paper-faithful", p["err_m_s2"], "-"), ("improved", q["err_m_s2"], "-")]:
+            f, X = spectrum(x, dt)
+            sel = f <= 100
+            ax.semilogy(f[sel], X[sel] + 1e-12, style, label="%s (rms %.4f)" % (label, np.sqrt(np.mean(x ** 2))), lw=0.7)
+        ax.set_title("Acceleration error spectrum, paper-faithful vs improved, " + title)
+        ax.set_xlabel("frequency (Hz)")
+        ax.set_ylabel("amplitude spectrum (m/s^2)")
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper left")
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "improved_error_spectrum_%s.png" % name), dpi=110)
+        plt.close(fig)
     print("figures written to", out)
 
 

@@ -31,6 +31,8 @@ void add_reproduce_options(CLI::App& sub, ReproduceOptions& o) {
   sub.add_option("--seed", o.base_seed, "Seed of the first repetition");
   sub.add_flag("!--no-plots", o.plots, "Do not run scripts/plot_reproduce.py");
   sub.add_flag("!--no-csv", o.csv, "Do not write the figure CSVs");
+  sub.add_flag("!--no-robustness", o.robustness,
+               "Skip the robustness table (other buildings, sweep, earthquake; issue 8)");
 }
 
 namespace {
@@ -142,6 +144,7 @@ int run_reproduce(const ReproduceOptions& o) {
   opt.seeds = o.seeds;
   opt.base_seed = o.base_seed;
   opt.keep_histories = o.csv;
+  opt.robustness = o.robustness;
   if (o.identification_blocks > 0) opt.identification.blocks = o.identification_blocks;
   if (o.block_duration_s > 0) opt.identification.block_duration_s = o.block_duration_s;
   if (o.reference_duration_s > 0) opt.reference.duration_s = o.reference_duration_s;
@@ -162,6 +165,18 @@ int run_reproduce(const ReproduceOptions& o) {
        {{"peak_displacement_m", 0.03}, {"peak_velocity_m_s", 0.4}, {"peak_accel_m_s2", 25.0}}}};
   j["scenarios"] = json::object();
   for (const auto& s : res.scenarios) j["scenarios"][s.name] = scenario_json(s);
+  j["improved_scenarios"] = json::object();
+  for (const auto& s : res.improved_scenarios) j["improved_scenarios"][s.name] = scenario_json(s);
+  j["robustness"] = json::object();
+  for (const auto& c : res.robustness) {
+    j["robustness"][c.name] = {
+        {"description", c.description},
+        {"reference_peak_accel_m_s2", c.reference_peak_accel_m_s2},
+        {"reference_peak_displacement_m", c.reference_peak_displacement_m},
+        {"paper", scenario_json(c.paper)},
+        {"improved", scenario_json(c.improved)},
+        {"improved_recommended_gains", scenario_json(c.improved_recommended)}};
+  }
   j["hydraulic_identification"] = {{"noise_free", hydraulics_json(res.noise_free)},
                                    {"noisy", hydraulics_json(res.noisy)}};
   j["identification_quality"] = {{"noise_free", quality_json(res.noise_free.result)},
@@ -175,8 +190,12 @@ int run_reproduce(const ReproduceOptions& o) {
   j["timing_s"] = {{"identification", mean(ident)}, {"per_test_run", mean(runs)}};
   j["settings"] = {{"seeds", o.seeds},
                    {"base_seed", o.base_seed},
-                   {"variant", "paper"},
-                   {"drive_convolution", "circular"},
+                   {"variant", "scenarios: paper (circular drive); improved_scenarios: improved"},
+                   {"drive_convolution", "paper: circular, improved: linear"},
+                   {"recommended_gains",
+                    {opt.recommended_gains.kd, opt.recommended_gains.kv, opt.recommended_gains.ka}},
+                   {"fade_s", opt.fade_s},
+                   {"run_path", "jobs::build_run_job + rt::run_blocking (the service's path)"},
                    {"classical_gain", opt.classical_gain},
                    {"classical_iterations", opt.classical_iterations},
                    {"tvc_gains", {opt.gains.kd, opt.gains.kv, opt.gains.ka}},
@@ -215,15 +234,24 @@ int run_reproduce(const ReproduceOptions& o) {
     write_identification_csv(out / "csv" / "identification_noisy.csv", res.noisy);
     for (const auto& s : res.scenarios)
       write_time_csv(out / "csv" / ("time_" + s.name + ".csv"), res, s, 5);
+    for (const auto& s : res.improved_scenarios)
+      write_time_csv(out / "csv" / ("time_improved_" + s.name + ".csv"), res, s, 5);
   }
 
   if (!o.quiet) {
     std::printf("\nreference peaks: %.1f mm, %.3f m/s, %.2f m/s^2 (paper ~30 mm, 0.4 m/s, 25)\n",
                 1e3 * res.reference.peak_displacement_m, res.reference.peak_velocity_m_s,
                 res.reference.peak_accel_m_s2);
-    std::printf("\n%-26s %12s %12s  %s\n", "scenario", "paper m/s^2", "ShakeLab", "status");
+    std::printf("\n%-31s %11s %11s %11s  %s\n", "scenario", "paper m/s^2", "ShakeLab", "improved",
+                "status (paper-faithful)");
     for (const auto& s : res.scenarios) {
       const json& js = j["scenarios"][s.name];
+      const bool has_imp = j["improved_scenarios"].contains(s.name);
+      char imp[32] = "-";
+      if (has_imp) {
+        std::snprintf(imp, sizeof imp, "%.4f",
+                      j["improved_scenarios"][s.name]["accel_error_rms_m_s2"].get<double>());
+      }
       std::string st = js["status"].get<std::string>();
       if (st == "aborted") {
         char buf[96];
@@ -240,12 +268,37 @@ int run_reproduce(const ReproduceOptions& o) {
                       js["spread"]["accel_error_rms_m_s2"]["max"].get<double>());
         st += buf;
       }
+      if (has_imp && j["improved_scenarios"][s.name]["status"] == "aborted") {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "; improved aborted at %.2f s",
+                      j["improved_scenarios"][s.name]["stop_time_s"].get<double>());
+        st += buf;
+      }
       if (s.paper_m_s2 > 0)
-        std::printf("%-26s %12.4f %12.4f  %s\n", s.name.c_str(), s.paper_m_s2,
-                    js["accel_error_rms_m_s2"].get<double>(), st.c_str());
+        std::printf("%-31s %11.4f %11.4f %11s  %s\n", s.name.c_str(), s.paper_m_s2,
+                    js["accel_error_rms_m_s2"].get<double>(), imp, st.c_str());
       else
-        std::printf("%-26s %12s %12.4f  %s\n", s.name.c_str(), "-",
-                    js["accel_error_rms_m_s2"].get<double>(), st.c_str());
+        std::printf("%-31s %11s %11.4f %11s  %s\n", s.name.c_str(), "-",
+                    js["accel_error_rms_m_s2"].get<double>(), imp, st.c_str());
+    }
+    for (const auto& s : res.improved_scenarios) {
+      if (j["scenarios"].contains(s.name)) continue;
+      std::printf("%-31s %11s %11s %11.4f  (improved only: gains %.3g/%.3g/%.3g)\n", s.name.c_str(),
+                  "-", "-", j["improved_scenarios"][s.name]["accel_error_rms_m_s2"].get<double>(),
+                  opt.recommended_gains.kd, opt.recommended_gains.kv, opt.recommended_gains.ka);
+    }
+    if (!res.robustness.empty()) {
+      std::printf("\nrobustness (noise on, no retuning), RMS error m/s^2\n");
+      std::printf("%-20s %10s %10s %10s  %s\n", "case", "paper", "improved", "impr. rec.",
+                  "status paper / improved / rec.");
+      for (const auto& c : res.robustness) {
+        std::printf("%-20s %10.4f %10.4f %10.4f  %s / %s / %s\n", c.name.c_str(),
+                    mean(c.paper.accel_error_rms_m_s2), mean(c.improved.accel_error_rms_m_s2),
+                    mean(c.improved_recommended.accel_error_rms_m_s2),
+                    experiments::to_string(c.paper.status[0]),
+                    experiments::to_string(c.improved.status[0]),
+                    experiments::to_string(c.improved_recommended.status[0]));
+      }
     }
     std::printf("\nTable 2, relative error %%       noise-free (paper)        noisy (paper)\n");
     for (std::size_t i = 0; i < res.noise_free.hydraulics.size(); ++i) {

@@ -26,6 +26,9 @@ struct ReproduceOptions {
   double block_duration_s = 0.0;
   double reference_duration_s = 0.0;
   bool quiet = false;  ///< no table on stdout
+  /// Also run the robustness table of issue 8 (other buildings, sine sweep, earthquake-like
+  /// record, noise on; paper-faithful vs improved). --no-robustness turns it off.
+  bool robustness = true;
 };
 
 /// Adds --out, --seeds, --seed, --no-plots, --no-csv to an existing `reproduce` subcommand,

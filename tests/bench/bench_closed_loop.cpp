@@ -1,10 +1,11 @@
-// One 20 s closed-loop run (FL + TVC, paper variant) on the simulated plant: wall time of the
-// whole run (plant + controller, 200,000 cycles), and of the controller's update alone.
+// One 20 s closed-loop run (FL + TVC, paper and improved variants) on the simulated plant: wall
+// time of the whole run (plant + controller, 200,000 cycles), and of the controller's update alone.
 // Goal (issue 4): a 20 s run under 30 ms. The drive comes from the analytical IF and the FL
 // uses the true hydraulic parameters: identification is not what is measured here.
 #include <benchmark/benchmark.h>
 
 #include <complex>
+#include <string>
 #include <vector>
 
 #include "engine/control/drive.hpp"
@@ -51,7 +52,9 @@ const Setup& setup() {
 void BM_ClosedLoop20s(benchmark::State& state) {
   const Setup& s = setup();
   io::SimulatedPlant plant(s.pp, {state.range(0) != 0, 7});
-  control::FlTvcController c(s.fl, control::FlTvcOptions{});
+  control::FlTvcOptions o;
+  o.variant = state.range(1) ? control::Variant::kImproved : control::Variant::kPaper;
+  control::FlTvcController c(s.fl, o);
   for (auto _ : state) {
     plant.reset();
     c.reset();
@@ -62,9 +65,13 @@ void BM_ClosedLoop20s(benchmark::State& state) {
     benchmark::DoNotOptimize(plant.read().a_m_s2);
   }
   state.counters["cycles"] = static_cast<double>(s.sp.size());
-  state.SetLabel(state.range(0) ? "noise on" : "noise off");
+  state.SetLabel(std::string(state.range(0) ? "noise on" : "noise off") +
+                 (state.range(1) ? ", improved" : ", paper"));
 }
-BENCHMARK(BM_ClosedLoop20s)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ClosedLoop20s)
+    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->ArgNames({"noise", "improved"})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_ControllerUpdate(benchmark::State& state) {
   const Setup& s = setup();
