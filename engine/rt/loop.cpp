@@ -194,6 +194,8 @@ void Loop::start_job(Job* job) noexcept {
   progress_.store(0.0, std::memory_order_relaxed);
   job_id_.store(job->id, std::memory_order_release);
   state_.store(LoopState::kRunning, std::memory_order_release);
+  // The job's own clock: on_start may have reset the plant.
+  e.t_s = plant_.read().t_s;
   e.type = LoopEventType::kJobStarted;
   e.status = JobStatus::kPending;
   emit(e);

@@ -41,6 +41,7 @@ struct Service::Impl {
   std::string web_root;
 
   http::Caller authenticate(const std::string& token) const;
+  void audit(const http::RequestContext& c, const http::Response& res);
   void upgrade(boost::beast::tcp_stream&& stream, http::Request&& req, const std::string& remote);
 };
 
@@ -59,6 +60,36 @@ http::Caller Service::Impl::authenticate(const std::string& token) const {
     }
   }
   return who;
+}
+
+// Every state-changing request is audited in this one place, refused ones included: who, what,
+// on which resource, with which outcome.
+void Service::Impl::audit(const http::RequestContext& c, const http::Response& res) {
+  storage::AuditEntry e;
+  e.at = storage::now_rfc3339();
+  e.actor = c.caller.name.empty() ? "anonymous" : c.caller.name;
+  e.role = c.caller.role == http::Role::kEngineer   ? "engineer"
+           : c.caller.role == http::Role::kOperator ? "operator"
+           : c.caller.role == http::Role::kViewer   ? "viewer"
+                                                    : "";
+  e.action = std::string(c.req.method_string()) + " " + c.route;
+  e.target = c.path;
+  e.outcome = static_cast<int>(res.result_int());
+  try {
+    if (e.outcome >= 200 && e.outcome < 300 && !res.body().empty()) {
+      const auto j = nlohmann::json::parse(res.body());
+      if (j.is_object() && j.contains("id")) e.target += " -> id " + j["id"].dump();
+    } else if (e.outcome >= 400) {
+      const auto j = nlohmann::json::parse(res.body());
+      if (j.is_object() && j.contains("detail")) e.detail = j["detail"].get<std::string>();
+    }
+  } catch (const std::exception&) {
+  }
+  try {
+    archive->audit().append(e);
+  } catch (const std::exception& ex) {
+    spdlog::error("audit log write failed: {}", ex.what());
+  }
 }
 
 void Service::Impl::upgrade(boost::beast::tcp_stream&& stream, http::Request&& req,
@@ -156,8 +187,10 @@ void Service::start() {
                    ? (fs::path(SHAKELAB_SOURCE_DIR) / "clients" / "web").string()
                    : m.cfg.server.web_root;
   m.router->set_authenticator([&m](const std::string& t) { return m.authenticate(t); });
-  m.router->set_observer([&m](const http::RequestContext& c, unsigned status) {
-    m.metrics.count(std::string(c.req.method_string()), c.route, status);
+  m.router->set_observer([&m](const http::RequestContext& c, const http::Response& res) {
+    const std::string method(c.req.method_string());
+    m.metrics.count(method, c.route, res.result_int());
+    if (method != "GET" && method != "HEAD") m.audit(c, res);
   });
   m.router->set_fallback([&m](http::RequestContext& c, http::Response& out) {
     return http::serve_static(m.web_root, c, out);

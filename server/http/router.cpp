@@ -169,7 +169,7 @@ Response Router::handle(const Request& req, const std::string& remote) const {
                            "the server could not complete the request; see its log", ctx.path);
   }
   if (method == "HEAD") res.body().clear();
-  if (observer_) observer_(ctx, res.result_int());
+  if (observer_) observer_(ctx, res);
   return res;
 }
 

@@ -14,8 +14,8 @@ namespace shakelab::server::http {
 using Handler = std::function<Response(RequestContext&)>;
 /// Resolves a bearer token to a caller (role kNone when unknown).
 using Authenticator = std::function<Caller(const std::string& bearer_token)>;
-/// Observes every answered request (metrics, access log).
-using Observer = std::function<void(const RequestContext&, unsigned status)>;
+/// Observes every answered request (metrics, audit log).
+using Observer = std::function<void(const RequestContext&, const Response&)>;
 
 struct Route {
   std::string method;   ///< "GET", "POST", "DELETE"

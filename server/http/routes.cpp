@@ -59,7 +59,7 @@ void register_routes(Router& r, lab::Lab& lab, RequestMetrics& metrics, std::siz
   r.add("GET", "/api/v1/table", Role::kViewer,
         [&lab](RequestContext& c) { return ok(c, lab.table_json()); });
   r.add("POST", "/api/v1/table/reset", Role::kOperator,
-        [&lab](RequestContext& c) { return ok(c, lab.reset_table(c.caller)); });
+        [&lab](RequestContext& c) { return ok(c, lab.reset_table()); });
 
   // Specs
   r.add("POST", "/api/v1/specs", Role::kOperator, [&lab](RequestContext& c) {
@@ -73,7 +73,7 @@ void register_routes(Router& r, lab::Lab& lab, RequestMetrics& metrics, std::siz
   r.add("GET", "/api/v1/specs/{id}", Role::kViewer,
         [&lab](RequestContext& c) { return ok(c, lab.spec_json(id_of(c, "spec"))); });
   r.add("DELETE", "/api/v1/specs/{id}", Role::kOperator, [&lab](RequestContext& c) {
-    lab.delete_spec(id_of(c, "spec"), c.caller);
+    lab.delete_spec(id_of(c, "spec"));
     Response res{status::no_content, c.req.version()};
     res.keep_alive(c.req.keep_alive());
     res.prepare_payload();
@@ -136,7 +136,7 @@ void register_routes(Router& r, lab::Lab& lab, RequestMetrics& metrics, std::siz
     return ok(c, api::signals_to_json(set, sq.names, sq.decimate));
   });
   r.add("POST", "/api/v1/runs/{id}/abort", Role::kOperator, [&lab](RequestContext& c) {
-    return ok(c, lab.abort_run(id_of(c, "run"), c.caller), status::accepted);
+    return ok(c, lab.abort_run(id_of(c, "run")), status::accepted);
   });
 }
 

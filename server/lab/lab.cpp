@@ -23,19 +23,6 @@ using storage::now_rfc3339;
 
 namespace {
 
-const char* role_text(http::Role r) {
-  switch (r) {
-    case http::Role::kViewer:
-      return "viewer";
-    case http::Role::kOperator:
-      return "operator";
-    case http::Role::kEngineer:
-      return "engineer";
-    default:
-      return "";
-  }
-}
-
 std::string reference_kind(const api::SpecDocument& s) {
   if (!s.reference) return "";
   switch (s.reference->index()) {
@@ -175,16 +162,6 @@ void Lab::check_table_free_locked() const {
   }
 }
 
-void Lab::audit(const http::Caller& who, const std::string& action, const std::string& target,
-                int outcome, const std::string& detail) {
-  try {
-    archive_.audit().append({0, now_rfc3339(), who.name.empty() ? "anonymous" : who.name,
-                             role_text(who.role), action, target, outcome, detail});
-  } catch (const std::exception& e) {
-    spdlog::error("audit log write failed: {}", e.what());
-  }
-}
-
 void Lab::count_job(const std::string& type, const std::string& status) {
   std::lock_guard lk(mu_);
   counters_.jobs_by_state[type + "|" + status]++;
@@ -236,19 +213,16 @@ json Lab::create_spec(const json& body, const http::Caller& who) {
   ns.document = api::to_json(spec).dump();
   ns.summary = spec.reference ? api::to_json(summary).dump() : "null";
   const auto id = archive_.specs().insert(ns);
-  audit(who, "POST /api/v1/specs", "specs/" + std::to_string(id), 201, spec.name);
   return spec_json(id);
 }
 
-void Lab::delete_spec(std::int64_t id, const http::Caller& who) {
+void Lab::delete_spec(std::int64_t id) {
   const auto r = archive_.specs().remove(id);
   if (r == storage::DeleteResult::kNotFound)
     throw api::not_found("spec " + std::to_string(id) + " does not exist");
   if (r == storage::DeleteResult::kInUse) {
-    audit(who, "DELETE /api/v1/specs/{id}", "specs/" + std::to_string(id), 409, "in use");
     throw api::conflict("spec " + std::to_string(id) + " is used by a run and cannot be deleted");
   }
-  audit(who, "DELETE /api/v1/specs/{id}", "specs/" + std::to_string(id), 204);
 }
 
 json Lab::start_identification(const json& body, const http::Caller& who) {
@@ -258,18 +232,12 @@ json Lab::start_identification(const json& body, const http::Caller& who) {
   std::int64_t id = 0;
   {
     std::lock_guard lk(mu_);
-    try {
-      check_table_free_locked();
-    } catch (const api::ApiError&) {
-      audit(who, "POST /api/v1/identifications", "identifications", 409, "table busy");
-      throw;
-    }
+    check_table_free_locked();
     id = archive_.identifications().insert({api::to_json(req).dump(), now_rfc3339(), who.name});
     queue_.push_back({"identification", id});
     abort_requested_ = false;
   }
   cv_.notify_all();
-  audit(who, "POST /api/v1/identifications", "identifications/" + std::to_string(id), 202);
   broadcast_state();
   return identification_json(id);
 }
@@ -280,13 +248,9 @@ json Lab::approve(std::int64_t id, const http::Caller& who) {
   } catch (const storage::NotFound&) {
     throw api::not_found("identification " + std::to_string(id) + " does not exist");
   } catch (const storage::Conflict& e) {
-    audit(who, "POST /api/v1/identifications/{id}/approve", "identifications/" + std::to_string(id),
-          409, e.what());
     throw api::conflict("only a completed identification can be approved: " +
                         std::string(e.what()));
   }
-  audit(who, "POST /api/v1/identifications/{id}/approve", "identifications/" + std::to_string(id),
-        200);
   return identification_json(id);
 }
 
@@ -297,7 +261,7 @@ json Lab::start_run(const json& body, const http::Caller& who) {
   std::int64_t id = 0;
   {
     std::lock_guard lk(mu_);
-    try {
+    {
       check_table_free_locked();
       std::optional<std::int64_t> ident_id = rq.identification_id;
       if (!ident_id && needs_ident) {
@@ -326,18 +290,14 @@ json Lab::start_run(const json& body, const http::Caller& who) {
       id = archive_.runs().insert(nr);
       queue_.push_back({"run", id});
       abort_requested_ = false;
-    } catch (const api::ApiError& e) {
-      audit(who, "POST /api/v1/runs", "runs", e.status(), e.problem().detail);
-      throw;
     }
   }
   cv_.notify_all();
-  audit(who, "POST /api/v1/runs", "runs/" + std::to_string(id), 202);
   broadcast_state();
   return run_json(id);
 }
 
-json Lab::abort_run(std::int64_t id, const http::Caller& who) {
+json Lab::abort_run(std::int64_t id) {
   auto rec = archive_.runs().get(id);
   if (!rec) throw api::not_found("run " + std::to_string(id) + " does not exist");
   {
@@ -345,22 +305,19 @@ json Lab::abort_run(std::int64_t id, const http::Caller& who) {
     const bool ours = (current_ && current_->type == "run" && current_->id == id) ||
                       (!queue_.empty() && queue_.front().type == "run" && queue_.front().id == id);
     if (!ours) {
-      audit(who, "POST /api/v1/runs/{id}/abort", "runs/" + std::to_string(id), 409);
       throw api::conflict("run " + std::to_string(id) + " is " +
                           std::string(storage::to_string(rec->status)) + ", nothing to abort");
     }
     abort_requested_ = true;
   }
   loop_->abort();
-  audit(who, "POST /api/v1/runs/{id}/abort", "runs/" + std::to_string(id), 202);
   return run_json(id);
 }
 
-json Lab::reset_table(const http::Caller& who) {
+json Lab::reset_table() {
   {
     std::lock_guard lk(mu_);
     if (!fault_ && loop_->state() != rt::LoopState::kFault) {
-      audit(who, "POST /api/v1/table/reset", "table", 409);
       throw api::conflict("the table is not in fault");
     }
     if (current_) throw api::conflict("a job is still settling; try again in a moment");
@@ -369,7 +326,6 @@ json Lab::reset_table(const http::Caller& who) {
   loop_->reset_fault();
   for (int i = 0; i < 500 && loop_->state() == rt::LoopState::kFault; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  audit(who, "POST /api/v1/table/reset", "table", 200);
   broadcast_state();
   return table_json();
 }
@@ -413,10 +369,18 @@ void Lab::worker_main() {
     {
       std::lock_guard lk(mu_);
       current_.reset();
-      run_progress_.erase(p.id);
+      progress_base_ = 0.0;
+      progress_span_ = 1.0;
     }
     broadcast_state();
   }
+}
+
+double Lab::progress_of(std::int64_t id) const {
+  std::lock_guard lk(mu_);
+  if (!current_ || current_->id != id) return 0.0;
+  const bool on_loop = loop_->current_job_id() == static_cast<std::uint64_t>(id);
+  return progress_base_ + progress_span_ * (on_loop ? loop_->progress() : 0.0);
 }
 
 std::unique_ptr<rt::Job> Lab::execute(std::unique_ptr<rt::Job> job) {
@@ -425,6 +389,8 @@ std::unique_ptr<rt::Job> Lab::execute(std::unique_ptr<rt::Job> job) {
   for (;;) {
     if (auto done = loop_->take_finished()) {
       if (done->status == rt::JobStatus::kRefused) return nullptr;
+      std::lock_guard lk(mu_);
+      progress_base_ += progress_span_;  // this pass is done; archiving follows
       return done;
     }
     {
@@ -540,6 +506,10 @@ void Lab::run_test(std::int64_t id) {
                              : 1;
   std::unique_ptr<rt::Job> done;
   json iteration_log = json::array();
+  {
+    std::lock_guard lk(mu_);
+    progress_span_ = 1.0 / iterations;
+  }
   for (int it = 0; it < iterations; ++it) {
     auto job = jobs::build_run_job(in, known, ident.get(), static_cast<std::uint64_t>(id));
     job->on_start = simulation_setup(rq.simulation);
@@ -712,8 +682,7 @@ json Lab::table_json() const {
   if (auto j = current_job()) {
     api::CurrentJobView c;
     c.job = *j;
-    c.progress =
-        loop_->current_job_id() == static_cast<std::uint64_t>(j->id) ? loop_->progress() : 0.0;
+    c.progress = std::min(1.0, progress_of(j->id));
     c.elapsed_s =
         loop_->current_job_id() == static_cast<std::uint64_t>(j->id) ? loop_->plant_time_s() : 0.0;
     t.current_job = c;
@@ -820,9 +789,8 @@ json Lab::identification_json(std::int64_t id) const {
   auto rec = archive_.identifications().get(id);
   if (!rec) throw api::not_found("identification " + std::to_string(id) + " does not exist");
   auto v = ident_view(*rec, archive_.identifications().approvals(id));
-  if (rec->status == storage::IdentificationStatus::kRunning &&
-      loop_->current_job_id() == static_cast<std::uint64_t>(id))
-    v.progress = loop_->progress();
+  if (rec->status == storage::IdentificationStatus::kRunning)
+    v.progress = std::min(1.0, progress_of(id));
   return api::to_json(v);
 }
 
@@ -844,9 +812,7 @@ json Lab::run_json(std::int64_t id) const {
   auto v = run_view(*rec);
   json j = api::to_json(v);
   if (rec->metrics) j["metrics"] = json::parse(*rec->metrics);
-  if (rec->status == storage::RunStatus::kRunning &&
-      loop_->current_job_id() == static_cast<std::uint64_t>(id))
-    j["progress"] = loop_->progress();
+  if (rec->status == storage::RunStatus::kRunning) j["progress"] = std::min(1.0, progress_of(id));
   return j;
 }
 

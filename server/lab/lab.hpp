@@ -45,12 +45,12 @@ class Lab {
 
   // ---- commands (any thread); throw api::ApiError (409 etc.) and change nothing on refusal
   nlohmann::json create_spec(const nlohmann::json& body, const http::Caller& who);
-  void delete_spec(std::int64_t id, const http::Caller& who);
+  void delete_spec(std::int64_t id);
   nlohmann::json start_identification(const nlohmann::json& body, const http::Caller& who);
   nlohmann::json approve(std::int64_t id, const http::Caller& who);
   nlohmann::json start_run(const nlohmann::json& body, const http::Caller& who);
-  nlohmann::json abort_run(std::int64_t id, const http::Caller& who);
-  nlohmann::json reset_table(const http::Caller& who);
+  nlohmann::json abort_run(std::int64_t id);
+  nlohmann::json reset_table();
 
   // ---- views
   nlohmann::json table_json() const;
@@ -88,14 +88,14 @@ class Lab {
   std::unique_ptr<rt::Job> execute(std::unique_ptr<rt::Job> job);
   std::shared_ptr<const sysid::IdentificationResult> load_identification(std::int64_t id) const;
   api::SpecDocument load_spec(std::int64_t id) const;
-  void audit(const http::Caller& who, const std::string& action, const std::string& target,
-             int outcome, const std::string& detail = "");
   void broadcast_state();
   void record_fault(const rt::Job& job);
   void count_job(const std::string& type, const std::string& status);
   api::SpecLimits spec_limits() const;
   rt::InterlockLimits interlock_limits() const;
   void check_table_free_locked() const;
+  /// 0..1 for the current job `id`, never decreasing while it runs.
+  double progress_of(std::int64_t id) const;
 
   Config cfg_;
   storage::Archive& archive_;
@@ -111,7 +111,10 @@ class Lab {
   bool abort_requested_ = false;
   bool stopping_ = false;
   std::optional<api::FaultView> fault_;
-  std::map<std::int64_t, double> run_progress_;
+  // Progress of the current job across its loop passes (classical iterations): the fraction
+  // done before the pass now on the loop, and the share of the whole each pass takes.
+  double progress_base_ = 0.0;
+  double progress_span_ = 1.0;
   mutable std::map<std::int64_t, std::shared_ptr<const sysid::IdentificationResult>> ident_cache_;
   LabCounters counters_;
 

@@ -50,8 +50,6 @@ def test_interlock_trip_event_and_fault_state(server):
     assert server.get("/api/v1/table")["state"] == "idle"  # after the reset above
 
 
-@pytest.mark.xfail(strict=True, reason="engine/rt Loop stamps job_started with the plant time "
-                   "before the job's plant reset (the previous job's end time), not job time 0")
 def test_job_started_time_is_the_jobs_own_time(server):
     server.wait_idle()
     w = Watcher(server.ws_base, server.token, 50)
