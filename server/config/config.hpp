@@ -23,7 +23,7 @@ struct ServerSettings {
 };
 
 struct ControllerDefaults {
-  control::Variant variant = control::Variant::kPaper;
+  control::Variant variant = control::Variant::kImproved;
   control::TvcGains tvc_gains;
   double velocity_crossover_hz = 2.0;
   double fade_in_s = 0.25;

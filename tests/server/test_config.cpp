@@ -38,6 +38,8 @@ TEST(Config, DefaultFileLoadsAndEqualsTable1) {
   EXPECT_DOUBLE_EQ(c.plant.sensors.noise_rms_v, 2.8e-3);
   EXPECT_EQ(c.identification.blocks, 16);
   EXPECT_DOUBLE_EQ(c.interlocks.stroke_limit_m, 0.14);
+  // Issue 8: the improved controller is the default; the paper-faithful one stays selectable.
+  EXPECT_EQ(c.controller.variant, control::Variant::kImproved);
 }
 
 TEST(Config, FileOverridesDefaultsAndKeepsTheRest) {
