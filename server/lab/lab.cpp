@@ -528,14 +528,19 @@ void Lab::run_test(std::int64_t id) {
     }
     // Classical iteration (Section 4.2): d(n+1) = d(n) + k IF (aref - a(n)), over the
     // tracking samples; the measured response is divided by the level the drive was played at.
+    // The error is taken against the reference as played (faded in and out), so the fades
+    // are not mistaken for tracking error and pumped up pass after pass.
     const auto& r = done->recording;
     const std::size_t n = in.a_ref_m_s2.size();
-    std::vector<double> drive(n), a_meas(n, 0.0);
+    std::vector<double> drive(n), a_meas(n, 0.0), a_played(n, 0.0);
     for (std::size_t i = 0; i < n; ++i) {
       drive[i] = done->setpoints[i].u_ff_v;
-      if (i < r.samples) a_meas[i] = r.a[i] / in.level_scale;
+      if (i < r.samples) {
+        a_meas[i] = r.a[i] / in.level_scale;
+        a_played[i] = r.aref[i] / in.level_scale;
+      }
     }
-    in.drive_v = control::classical_next_drive(drive, in.a_ref_m_s2, a_meas,
+    in.drive_v = control::classical_next_drive(drive, a_played, a_meas,
                                                spec.controller.config.classical_gain, dt,
                                                ident->voltage_response);
   }
