@@ -34,8 +34,11 @@ BuiltReference build_reference(const api::SpecDocument& spec, double dt_s) {
           s.scale = r.peak_accel_m_s2 ? signal::ScaleKind::kPeak : signal::ScaleKind::kRms;
           s.target = r.peak_accel_m_s2 ? *r.peak_accel_m_s2 : r.rms_accel_m_s2.value_or(1.0);
           out.a_m_s2 = signal::random_reference(s);
-          out.band_lo_hz = r.band_lo_hz;
-          out.band_hi_hz = r.band_hi_hz;
+          // The window spreads the band's edges: integrate an octave below and a quarter above
+          // it, or the TVC's displacement reference misses motion the drive does produce and the
+          // two fight at the band's low edge (a 0.02 m/s^2 oscillation at ~1 Hz, measured).
+          out.band_lo_hz = 0.5 * r.band_lo_hz;
+          out.band_hi_hz = std::min(nyq * 0.9, 1.25 * r.band_hi_hz);
         } else if constexpr (std::is_same_v<T, api::SineSweepReference>) {
           out.a_m_s2 =
               signal::sine_sweep(r.f0_hz, r.f1_hz, r.duration_s, r.amplitude_m_s2, dt_s,
