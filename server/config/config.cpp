@@ -1,5 +1,7 @@
 #include "server/config/config.hpp"
 
+#include "engine/plant/plant_state.hpp"
+
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -160,7 +162,8 @@ void read_plant(Section s, plant::PlantParams& p) {
     st.get("rail_friction_n", c.rail_friction_n);
     st.get("rail_friction_velocity_m_s", c.rail_friction_velocity_m_s);
     st.finish();
-    if (c.storeys < 0 || c.storeys > 6) st.fail(st.name("storeys"), "must be 0..6");
+    if (c.storeys < 0 || c.storeys > plant::kMaxStoreys)
+      st.fail(st.name("storeys"), "must be 0.." + std::to_string(plant::kMaxStoreys));
     if (!(c.table_mass_kg > 0)) st.fail(st.name("table_mass_kg"), "must be positive");
     if (c.storeys > 0 && !(c.storey_mass_kg > 0 && c.storey_stiffness_n_m > 0))
       st.fail(st.name("storey_mass_kg"), "storey mass and stiffness must be positive");
