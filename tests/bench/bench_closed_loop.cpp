@@ -10,6 +10,7 @@
 
 #include "engine/control/drive.hpp"
 #include "engine/control/fl_tvc_controller.hpp"
+#include "../engine/control/true_fl_params.hpp"
 #include "engine/io/simulated_plant.hpp"
 #include "engine/plant/linear_model.hpp"
 #include "engine/signal/integration.hpp"
@@ -32,15 +33,7 @@ struct Setup {
     for (auto h : r.frf) r.inv.push_back(1.0 / h);
     const auto dp = control::fl_drive(a, pp.dt_s, r, control::DriveConvolution::kCircular);
     sp = control::make_fl_setpoints(a, mot.velocity, mot.displacement, dp);
-    const auto& h = pp.hydraulic;
-    sysid::HydraulicEstimate e;
-    e.area_m2 = h.area_m2;
-    e.bulk_modulus_pa = h.bulk_modulus_pa;
-    e.flow_gain = h.flow_gain();
-    e.spool_gain_m_v = h.spool_gain_m_v;
-    e.spool_time_constant_s = h.spool_time_constant_s;
-    fl = control::FlParams::from_estimate(e, h.chamber_volume_m3, h.supply_pressure_pa,
-                                          h.return_pressure_pa, h.valve_input_limit_v);
+    fl = control::testing::true_fl(pp);
   }
 };
 

@@ -13,23 +13,14 @@
 #include "engine/control/feedback_linearization.hpp"
 #include "engine/control/fl_tvc_controller.hpp"
 #include "engine/io/simulated_plant.hpp"
+#include "true_fl_params.hpp"
 
 namespace shakelab::control {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-FlParams true_fl(const plant::PlantParams& pp) {
-  const auto& h = pp.hydraulic;
-  sysid::HydraulicEstimate e;
-  e.area_m2 = h.area_m2;
-  e.bulk_modulus_pa = h.bulk_modulus_pa;
-  e.flow_gain = h.flow_gain();
-  e.spool_gain_m_v = h.spool_gain_m_v;
-  e.spool_time_constant_s = h.spool_time_constant_s;
-  return FlParams::from_estimate(e, h.chamber_volume_m3, h.supply_pressure_pa, h.return_pressure_pa,
-                                 h.valve_input_limit_v);
-}
+using testing::true_fl;
 
 // Desired pressure force F = A w(t) sin(2 pi f t), w a 50 ms cosine fade-in; dp_des = dF/dt
 // analytically. Zero initial force and a zero-mean sine keep the table's drift to millimetres.

@@ -11,23 +11,14 @@
 
 #include "engine/control/fl_tvc_controller.hpp"
 #include "engine/io/simulated_plant.hpp"
+#include "true_fl_params.hpp"
 
 namespace shakelab::control {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-FlParams true_fl(const plant::PlantParams& pp) {
-  const auto& h = pp.hydraulic;
-  sysid::HydraulicEstimate e;
-  e.area_m2 = h.area_m2;
-  e.bulk_modulus_pa = h.bulk_modulus_pa;
-  e.flow_gain = h.flow_gain();
-  e.spool_gain_m_v = h.spool_gain_m_v;
-  e.spool_time_constant_s = h.spool_time_constant_s;
-  return FlParams::from_estimate(e, h.chamber_volume_m3, h.supply_pressure_pa, h.return_pressure_pa,
-                                 h.valve_input_limit_v);
-}
+using testing::true_fl;
 
 // RMS of (spool at t_n+1 - y_des of cycle n) relative to the rms of y_des, for a sinusoidal
 // desired force derivative at f_hz, TVC off.
