@@ -23,6 +23,11 @@ class Plant {
   virtual void advance() noexcept = 0;
   [[nodiscard]] virtual double dt_s() const noexcept = 0;
   [[nodiscard]] virtual PlantKind kind() const noexcept = 0;
+  /// Whether the loop may run this plant unpaced, in simulated time (Pacing::kFast): the
+  /// simulator can, hardware cannot, except an emulator driven in lockstep (UdpPlant).
+  [[nodiscard]] virtual bool supports_fast_pacing() const noexcept {
+    return kind() == PlantKind::kSimulated;
+  }
 };
 
 }  // namespace shakelab::io

@@ -27,6 +27,8 @@ const char* to_string(TripReason r) noexcept {
       return "deadline";
     case TripReason::kOperator:
       return "operator";
+    case TripReason::kIo:
+      return "io";
   }
   return "unknown";
 }
@@ -128,6 +130,10 @@ double InterlockChecker::rms_error_m_s2() const noexcept {
 }
 
 Trip InterlockChecker::check(const io::Measurements& m, const InterlockInputs& in) noexcept {
+  // 0. The I/O link: when it has failed, the readings are not of this cycle at all.
+  if (m.io_fault) {
+    return {TripReason::kIo, static_cast<double>(m.stale_cycles), 0.0, SensorChannel::kNone};
+  }
   // 1. Sensor sanity: a non-finite reading invalidates every check below.
   const struct {
     double v;

@@ -1,7 +1,8 @@
 #pragma once
 /// @file Safety interlocks checked every cycle of the loop (issue 6): stroke, velocity,
 /// chamber pressures, valve saturation, sliding-window RMS acceleration error, sensor sanity
-/// (non-finite or frozen signals) and loss of the loop's own deadline. SI units.
+/// (non-finite or frozen signals), loss of the loop's own deadline and of the plant's I/O
+/// link. SI units.
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -21,6 +22,7 @@ enum class TripReason : std::uint8_t {
   kSensor,      ///< a non-finite measurement, or x or a bit-identical for frozen_cycles
   kDeadline,    ///< more than deadline_miss_cycles consecutive overruns (realtime pacing)
   kOperator,    ///< abort command
+  kIo,          ///< the plant's I/O path failed (Measurements::io_fault): no reading to trust
 };
 
 /// Stable lower-case name ("stroke", "rms_error", ...) for archives and events.

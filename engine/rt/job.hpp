@@ -41,7 +41,7 @@ enum class JobStatus : std::uint8_t { kPending, kCompleted, kAborted, kFailed, k
 /// (2) centering: the PD alone, u = -kp*x - kv*v - ka*a on measured x, estimated v and
 /// measured a, until the
 /// table is at rest (|x| < rest_displacement_m and |v| < rest_velocity_m_s for rest_hold_s) or
-/// centering_timeout_s. A sensor trip trusts neither x nor the estimated velocity: the last
+/// centering_timeout_s. A sensor or io trip trusts neither x nor the estimated velocity: the last
 /// sane command is ramped to 0 V with the same cosine over sensor_null_ramp_s (a critically
 /// lapped valve at null blocks both ports and the table stops where it is; the ramp is long
 /// against the 41 ms oil-column period so as not to ring it) with only the acceleration term

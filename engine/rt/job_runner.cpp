@@ -118,8 +118,9 @@ void JobRunner::enter_abort(const Trip& trip, const io::Measurements& m) noexcep
   j.abort.at_sample = j.samples_executed;
   phase_cycles_ = 0;
   rest_cycles_ = 0;
-  if (trip.reason == TripReason::kSensor) {
-    // No measurement can be trusted: ramp the last sane command to null.
+  if (trip.reason == TripReason::kSensor || trip.reason == TripReason::kIo) {
+    // No measurement can be trusted (a failed sensor, or a failed link whose plant hands out
+    // only fresh readings from now on, NaN otherwise): ramp the last sane command to null.
     null_from_v_ = last_u_;
     phase_ = CyclePhase::kSensorNull;
   } else {

@@ -29,9 +29,10 @@ double seconds_between(std::int64_t t0_ns, std::int64_t t1_ns) noexcept {
   return static_cast<double>(t1_ns - t0_ns) * 1e-9;
 }
 
-// A hardware table is always paced by the wall clock; fast pacing exists for simulation.
+// A hardware table is always paced by the wall clock; fast pacing exists for simulation (and
+// an emulator in lockstep).
 bool pacing_allowed(const io::Plant& plant, Pacing p) noexcept {
-  return !(plant.kind() == io::PlantKind::kHardware && p == Pacing::kFast);
+  return p != Pacing::kFast || plant.supports_fast_pacing();
 }
 
 LoopEvent finished_event(const Job& j) noexcept {
