@@ -8,6 +8,10 @@
 namespace shakelab::io {
 
 enum class PlantKind { kSimulated, kHardware };
+/// "simulated" | "hardware": what /health and /table report.
+[[nodiscard]] constexpr const char* to_string(PlantKind k) noexcept {
+  return k == PlantKind::kSimulated ? "simulated" : "hardware";
+}
 
 class Plant {
  public:

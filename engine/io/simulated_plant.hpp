@@ -6,17 +6,12 @@
 #include "engine/io/gaussian_rng.hpp"
 #include "engine/io/measurements.hpp"
 #include "engine/io/plant.hpp"
+#include "engine/io/simulation_control.hpp"
 #include "engine/plant/plant_model.hpp"
 #include "engine/plant/plant_params.hpp"
 #include "engine/plant/plant_state.hpp"
 
 namespace shakelab::io {
-
-/// Electrical noise of a scenario: off, or gaussian of rms sensors.noise_rms_v per sample.
-struct NoiseSettings {
-  bool enabled = false;
-  std::uint64_t seed = 1;
-};
 
 /// Simulated shake table.
 ///
@@ -32,7 +27,7 @@ struct NoiseSettings {
 ///
 /// Measured acceleration is the true table acceleration at the end of the step (Eq 9
 /// evaluated at the new state), plus noise.
-class SimulatedPlant final : public Plant {
+class SimulatedPlant final : public Plant, public SimulationControl {
  public:
   /// Throws std::invalid_argument on bad parameters. Starts at rest (reset()).
   explicit SimulatedPlant(const plant::PlantParams& params, NoiseSettings noise = {});
@@ -46,8 +41,8 @@ class SimulatedPlant final : public Plant {
 
   /// Changes the noise of the scenario and restarts its sequence from the seed; redraws the
   /// current sample's noise. Not RT (call between runs).
-  void set_noise(NoiseSettings noise) noexcept;
-  [[nodiscard]] NoiseSettings noise() const noexcept { return noise_; }
+  void set_noise(NoiseSettings noise) noexcept override;
+  [[nodiscard]] NoiseSettings noise() const noexcept override { return noise_; }
 
   /// For tests and offline analysis only: nothing above io::Plant may use these.
   [[nodiscard]] const plant::PlantState& true_state() const noexcept { return state_; }

@@ -47,10 +47,10 @@ int run_serve(const ServeOptions& o) {
   if (!o.port_file.empty()) {
     std::ofstream(o.port_file) << port << "\n";
   }
-  spdlog::info(
-      "shakelab {} config={} listening on http://{}:{} database={} plant=simulated pace={}",
-      SHAKELAB_VERSION, cfg.source_file.empty() ? "(defaults)" : cfg.source_file, cfg.server.bind,
-      port, service.database_path(), cfg.server.pace);
+  spdlog::info("shakelab {} config={} listening on http://{}:{} database={} plant={} pace={}",
+               SHAKELAB_VERSION, cfg.source_file.empty() ? "(defaults)" : cfg.source_file,
+               cfg.server.bind, port, service.database_path(), service.plant_kind(),
+               cfg.server.pace);
   std::cout << "ShakeLab listening on http://" << cfg.server.bind << ":" << port
             << "  (database: " << service.database_path() << ")" << std::endl;
 

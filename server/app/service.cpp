@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "api/mapping.hpp"
+#include "server/app/plant_factory.hpp"
 #include "server/http/listener.hpp"
 #include "server/http/request_metrics.hpp"
 #include "server/http/router.hpp"
@@ -32,6 +33,8 @@ struct Service::Impl {
   net::io_context ioc;
   std::unique_ptr<storage::Archive> archive;
   std::unique_ptr<telemetry::Hub> hub;
+  PlantParts plant;
+  std::unique_ptr<rt::Loop> loop;
   std::unique_ptr<lab::Lab> lab;
   http::RequestMetrics metrics;
   std::shared_ptr<http::Router> router = std::make_shared<http::Router>();
@@ -181,7 +184,11 @@ void Service::start() {
   hs.frame_rate_hz = m.cfg.telemetry.frame_rate_hz;
   hs.max_sample_rate_hz = m.cfg.telemetry.max_sample_rate_hz;
   m.hub = std::make_unique<telemetry::Hub>(hs);
-  m.lab = std::make_unique<lab::Lab>(m.cfg, *m.archive, *m.hub);
+  // The composition root: the one place that chooses the plant and builds the loop over it.
+  m.plant = make_plant(m.cfg);
+  m.loop = std::make_unique<rt::Loop>(*m.plant.plant, loop_config(m.cfg));
+  m.lab = std::make_unique<lab::Lab>(m.cfg, *m.archive, *m.hub,
+                                     lab::TableParts{*m.loop, *m.plant.plant, m.plant.simulation});
 
   m.web_root = m.cfg.server.web_root.empty()
                    ? (fs::path(SHAKELAB_SOURCE_DIR) / "clients" / "web").string()
@@ -230,12 +237,17 @@ void Service::stop() {
     if (t.joinable()) t.join();
   m.threads.clear();
   m.lab.reset();
+  m.loop.reset();
+  m.plant = {};
   m.hub.reset();
   m.archive.reset();
 }
 
 unsigned short Service::port() const { return impl_->listener ? impl_->listener->port() : 0; }
 std::string Service::database_path() const { return impl_->db_path; }
+const char* Service::plant_kind() const {
+  return impl_->plant.plant ? io::to_string(impl_->plant.plant->kind()) : "none";
+}
 const http::Router& Service::router() const { return *impl_->router; }
 
 }  // namespace shakelab::server

@@ -39,8 +39,8 @@ std::int64_t id_of(const RequestContext& c, const char* resource) {
 }  // namespace
 
 void register_routes(Router& r, lab::Lab& lab, RequestMetrics& metrics, std::size_t) {
-  r.add("GET", "/api/v1/health", Role::kNone, [](RequestContext& c) {
-    return ok(c, api::health_to_json(SHAKELAB_VERSION, "simulated"));
+  r.add("GET", "/api/v1/health", Role::kNone, [&lab](RequestContext& c) {
+    return ok(c, api::health_to_json(SHAKELAB_VERSION, lab.plant_kind()));
   });
   r.add("GET", "/api/v1/openapi.json", Role::kNone,
         [](RequestContext& c) { return ok(c, api::openapi_document()); });

@@ -11,6 +11,7 @@
 #include "api/run_request.hpp"
 #include "engine/control/classical.hpp"
 #include "engine/jobs/job_builder.hpp"
+#include "engine/jobs/plant_setup.hpp"
 #include "engine/sysid/identification.hpp"
 #include "server/lab/codec.hpp"
 #include "server/lab/reference_builder.hpp"
@@ -86,14 +87,13 @@ api::RunMetricsView to_view(const jobs::RunMetrics& m, const api::SpecDocument& 
 
 struct Lab::ActiveJob {};
 
-Lab::Lab(const Config& cfg, storage::Archive& archive, telemetry::Hub& hub)
-    : cfg_(cfg), archive_(archive), hub_(hub) {
-  plant_ = std::make_unique<io::SimulatedPlant>(cfg_.plant);
-  rt::LoopConfig lc;
-  lc.pacing = cfg_.server.pace == "realtime" ? rt::Pacing::kRealtime : rt::Pacing::kFast;
-  lc.telemetry_capacity = 1u << 15;  // 3.3 s at 10 kHz
-  loop_ = std::make_unique<rt::Loop>(*plant_, lc);
-}
+Lab::Lab(const Config& cfg, storage::Archive& archive, telemetry::Hub& hub, TableParts table)
+    : cfg_(cfg),
+      archive_(archive),
+      hub_(hub),
+      loop_(&table.loop),
+      plant_(table.plant),
+      simulation_(table.simulation) {}
 
 Lab::~Lab() { stop(); }
 
@@ -160,6 +160,17 @@ void Lab::check_table_free_locked() const {
     const auto& j = current_ ? *current_ : queue_.front();
     throw api::conflict("the table is busy with " + j.type + " " + std::to_string(j.id));
   }
+}
+
+void Lab::check_simulation_allowed(bool given) const {
+  if (given && simulation_ == nullptr)
+    throw api::conflict(std::string("the plant is ") + plant_kind() +
+                        ": a \"simulation\" block (noise, seed) applies to the simulator only");
+}
+
+std::function<void(io::Plant&)> Lab::job_setup(
+    const std::optional<api::SimulationOptions>& sim) const {
+  return jobs::start_from_rest(simulation_, {sim && sim->noise, sim ? sim->seed : 1});
 }
 
 void Lab::count_job(const std::string& type, const std::string& status) {
@@ -229,6 +240,7 @@ json Lab::start_identification(const json& body, const http::Caller& who) {
   api::IdentificationLimits il;
   il.dt_s = cfg_.plant.dt_s;
   const auto req = api::parse_identification_request(body, cfg_.identification, il);
+  check_simulation_allowed(req.simulation_given);
   std::int64_t id = 0;
   {
     std::lock_guard lk(mu_);
@@ -257,6 +269,7 @@ json Lab::approve(std::int64_t id, const http::Caller& who) {
 json Lab::start_run(const json& body, const http::Caller& who) {
   const auto rq = api::parse_run_request(body);
   const auto spec = load_spec(rq.spec_id);  // 404 for an unknown spec
+  check_simulation_allowed(rq.simulation.has_value());
   const bool needs_ident = spec.controller.config.kind != control::ControllerKind::kOpenLoop;
   std::int64_t id = 0;
   {
@@ -404,18 +417,6 @@ std::unique_ptr<rt::Job> Lab::execute(std::unique_ptr<rt::Job> job) {
   }
 }
 
-namespace {
-std::function<void(io::Plant&)> simulation_setup(const std::optional<api::SimulationOptions>& sim) {
-  const io::NoiseSettings noise{sim && sim->noise, sim ? sim->seed : 1};
-  // Every simulated job starts from rest at mid-stroke with its own noise seed, so a job is
-  // reproducible from its request alone.
-  return [noise](io::Plant& p) {
-    p.reset();
-    if (auto* s = dynamic_cast<io::SimulatedPlant*>(&p)) s->set_noise(noise);
-  };
-}
-}  // namespace
-
 void Lab::run_identification(std::int64_t id) {
   auto rec = archive_.identifications().get(id);
   if (!rec) return;
@@ -425,7 +426,7 @@ void Lab::run_identification(std::int64_t id) {
   const auto known = jobs::KnownPlant::from(cfg_.plant);
   auto job = jobs::build_identification_job(req.settings, known, interlock_limits(),
                                             static_cast<std::uint64_t>(id));
-  job->on_start = simulation_setup(req.simulation);
+  job->on_start = job_setup(req.simulation);
   auto done = execute(std::move(job));
   if (!done) throw std::runtime_error("the loop refused the identification (busy or in fault)");
   if (done->status != rt::JobStatus::kCompleted) {
@@ -512,7 +513,7 @@ void Lab::run_test(std::int64_t id) {
   }
   for (int it = 0; it < iterations; ++it) {
     auto job = jobs::build_run_job(in, known, ident.get(), static_cast<std::uint64_t>(id));
-    job->on_start = simulation_setup(rq.simulation);
+    job->on_start = job_setup(rq.simulation);
     if (rq.pace)
       job->pacing = *rq.pace == api::Pace::kRealtime ? rt::Pacing::kRealtime : rt::Pacing::kFast;
     done = execute(std::move(job));
@@ -682,7 +683,7 @@ std::optional<api::JobRef> Lab::current_job() const {
 json Lab::table_json() const {
   api::TableView t;
   t.state = state_name();
-  t.plant = "simulated";
+  t.plant = plant_kind();
   t.pace = cfg_.server.pace;
   if (auto j = current_job()) {
     api::CurrentJobView c;

@@ -16,9 +16,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "api/identification_request.hpp"
 #include "api/mapping.hpp"
 #include "api/spec.hpp"
-#include "engine/io/simulated_plant.hpp"
+#include "engine/io/plant.hpp"
+#include "engine/io/simulation_control.hpp"
 #include "engine/rt/loop.hpp"
 #include "server/config/config.hpp"
 #include "server/http/http_types.hpp"
@@ -35,9 +37,17 @@ struct LabCounters {
   std::map<std::string, std::uint64_t> jobs_by_state;  ///< "run_completed", ...
 };
 
+/// The table the composition root (server/app) builds and hands in: the loop that owns the
+/// plant, the plant itself (for its kind) and, on a simulator only, its simulation control.
+struct TableParts {
+  rt::Loop& loop;
+  const io::Plant& plant;
+  io::SimulationControl* simulation = nullptr;
+};
+
 class Lab {
  public:
-  Lab(const Config& cfg, storage::Archive& archive, telemetry::Hub& hub);
+  Lab(const Config& cfg, storage::Archive& archive, telemetry::Hub& hub, TableParts table);
   ~Lab();
   /// Starts the loop, the worker and the pump. Returns what real-time privileges the loop got.
   rt::RtPrivileges start();
@@ -68,6 +78,8 @@ class Lab {
   std::string metrics_text() const;
   [[nodiscard]] const Config& config() const { return cfg_; }
   [[nodiscard]] const rt::Loop& loop() const { return *loop_; }
+  /// "simulated" | "hardware", from the plant.
+  [[nodiscard]] const char* plant_kind() const { return io::to_string(plant_.kind()); }
   /// Current table state name: idle | identifying | running | fault.
   std::string state_name() const;
   std::optional<api::JobRef> current_job() const;
@@ -94,14 +106,18 @@ class Lab {
   api::SpecLimits spec_limits() const;
   rt::InterlockLimits interlock_limits() const;
   void check_table_free_locked() const;
+  /// 409 when a request carries simulation options and the plant is not a simulator.
+  void check_simulation_allowed(bool given) const;
+  std::function<void(io::Plant&)> job_setup(const std::optional<api::SimulationOptions>& s) const;
   /// 0..1 for the current job `id`, never decreasing while it runs.
   double progress_of(std::int64_t id) const;
 
   Config cfg_;
   storage::Archive& archive_;
   telemetry::Hub& hub_;
-  std::unique_ptr<io::SimulatedPlant> plant_;
-  std::unique_ptr<rt::Loop> loop_;
+  rt::Loop* loop_;
+  const io::Plant& plant_;
+  io::SimulationControl* simulation_;
 
   mutable std::mutex
       mu_;  // guards the fields below; never held across the loop or the archive's long writes

@@ -1,0 +1,22 @@
+#include "server/app/plant_factory.hpp"
+
+#include "engine/io/simulated_plant.hpp"
+
+namespace shakelab::server {
+
+PlantParts make_plant(const Config& config) {
+  auto sim = std::make_unique<io::SimulatedPlant>(config.plant);
+  PlantParts parts;
+  parts.simulation = sim.get();
+  parts.plant = std::move(sim);
+  return parts;
+}
+
+rt::LoopConfig loop_config(const Config& config) {
+  rt::LoopConfig lc;
+  lc.pacing = config.server.pace == "realtime" ? rt::Pacing::kRealtime : rt::Pacing::kFast;
+  lc.telemetry_capacity = 1u << 15;  // 3.3 s at 10 kHz
+  return lc;
+}
+
+}  // namespace shakelab::server
