@@ -1,9 +1,14 @@
 #pragma once
 /// @file
-/// The archive: one SQLite database migrated to the latest schema, with one repository per
-/// aggregate. This is what the server owns. Thread-safe (one mutex-serialised connection, see
-/// database.hpp); not RT-safe.
+/// The archive: one database (SQLite file or PostgreSQL) migrated to the latest schema, with
+/// one repository per aggregate, seen from one shake table. This is what the server owns.
+///
+/// A fleet: several servers, each with its own table name, may share one PostgreSQL archive.
+/// Every record names its table; listings default to this archive's table; records of other
+/// tables are read-only here (ForeignTable); crash recovery touches this table's jobs only.
+/// Thread-safe (one mutex-serialised connection, see database.hpp); not RT-safe.
 
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -24,22 +29,42 @@ struct RecoveryCount {
   int total() const { return runs + identifications; }
 };
 
+/// Sizes for /metrics and the benchmark.
+struct ArchiveStats {
+  std::int64_t database_bytes = 0;       ///< on disk, indexes included (Database::size_bytes)
+  std::int64_t runs = 0;                 ///< all tables
+  std::int64_t signals = 0;              ///< stored signal rows, all tables
+  std::int64_t signal_raw_bytes = 0;     ///< 8 bytes per stored sample
+  std::int64_t signal_stored_bytes = 0;  ///< after compression
+};
+
 class Archive {
  public:
-  /// Opens (creating if missing) the database at `path` (":memory:" for tests) and applies the
-  /// pending migrations. Throws StorageError.
-  explicit Archive(const std::string& path);
+  /// Opens (creating if missing) the archive at `url` (open_database(): sqlite:///PATH, a path,
+  /// ":memory:", postgresql://USER@HOST:PORT/DB) as table `table_name`, and applies the pending
+  /// migrations. Throws StorageError; std::invalid_argument for a bad URL or table name.
+  explicit Archive(const std::string& url, std::string table_name = std::string(kDefaultTableName));
+
+  /// This archive's table.
+  const std::string& table_name() const { return table_; }
+
+  /// Claims the table name for this process, so that two servers never run as the same table
+  /// on one archive (each would take the other's running jobs for interrupted). Conflict when
+  /// another live server holds it; the claim ends with this Archive or the process.
+  void claim_table();
 
   /// Crash recovery, to call once at start-up before any job is accepted: every run and
-  /// identification left queued or running (the previous process died) becomes interrupted,
-  /// with finished_at = `at` and error = `reason`. Nothing is resumed. One transaction.
+  /// identification of this table left queued or running (the previous process died) becomes
+  /// interrupted, with finished_at = `at` and error = `reason`. Nothing is resumed. Other
+  /// tables' jobs are not touched. One transaction.
   RecoveryCount mark_interrupted_on_startup(std::string_view reason,
                                             const std::string& at = now_rfc3339());
 
-  /// `PRAGMA integrity_check`: "ok" for a healthy database, else SQLite's findings.
+  /// The backend's consistency check: "ok" for a healthy database.
   std::string integrity_check();
+  ArchiveStats stats();
 
-  Database& database() { return db_; }
+  Database& database() { return *db_; }
   SpecRepository& specs() { return specs_; }
   IdentificationRepository& identifications() { return identifications_; }
   RunRepository& runs() { return runs_; }
@@ -47,7 +72,8 @@ class Archive {
   TokenRepository& tokens() { return tokens_; }
 
  private:
-  Database db_;
+  std::string table_;
+  std::unique_ptr<Database> db_;
   SpecRepository specs_;
   IdentificationRepository identifications_;
   RunRepository runs_;

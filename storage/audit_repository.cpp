@@ -5,17 +5,17 @@ namespace shakelab::storage {
 std::int64_t AuditRepository::append(const AuditEntry& e) {
   auto lock = db_.lock();
   auto s = db_.prepare(
-      "INSERT INTO audit_log (at, actor, role, action, target, outcome, detail) "
-      "VALUES (?, ?, ?, ?, ?, ?, ?)");
-  s.bind(1, e.at)
+      "INSERT INTO audit_log (at, actor, role, action, target, outcome, detail, table_name) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?) RETURNING id");
+  return s.bind(1, e.at)
       .bind(2, e.actor)
       .bind(3, e.role)
       .bind(4, e.action)
       .bind(5, e.target)
       .bind(6, e.outcome)
       .bind(7, e.detail)
-      .run();
-  return db_.last_insert_rowid();
+      .bind(8, table_)
+      .run_returning_id();
 }
 
 std::vector<AuditEntry> AuditRepository::list(const Page& page, const AuditFilter& filter) {

@@ -27,9 +27,11 @@ struct AuditFilter {
   std::optional<std::string> actor;
 };
 
+/// The audit log of every table; entries are stamped with this server's `table` (audit_log.
+/// table_name) so a shared archive tells the servers apart.
 class AuditRepository {
  public:
-  explicit AuditRepository(Database& db) : db_(db) {}
+  AuditRepository(Database& db, const std::string& table) : db_(db), table_(table) {}
 
   /// Returns the new entry's id.
   std::int64_t append(const AuditEntry& entry);
@@ -39,6 +41,7 @@ class AuditRepository {
 
  private:
   Database& db_;
+  const std::string& table_;
 };
 
 }  // namespace shakelab::storage

@@ -1,103 +1,150 @@
 #pragma once
 /// @file
-/// A thin RAII layer over one SQLite connection: checked return codes, cached prepared
-/// statements, RAII transactions, and a mutex that serialises the connection between threads.
+/// One connection to the archive's database, SQLite or PostgreSQL, behind one interface:
+/// checked errors, prepared statements with typed binding, RAII transactions, and a mutex that
+/// serialises the connection between threads. The repositories speak a common subset of SQL:
+/// parameters are written `?` or `?N` (translated to `$N` for PostgreSQL), inserts return their
+/// id with `RETURNING id`, guarded transitions are conditional UPDATEs checked with changes().
 ///
 /// Thread safety: one Database is one connection guarded by a recursive mutex. Every repository
 /// method takes the lock for its duration; a Transaction holds it from construction to
 /// commit/rollback, so a multi-statement unit is never interleaved with another thread's
-/// statements. At the archive's write rate (a few rows per job, one batch of signals per run)
-/// serialising is cheaper than it is worth to reason about several connections. Not RT-safe:
-/// never call from the control loop.
+/// statements. Between processes (several servers sharing a PostgreSQL archive), the database's
+/// own transactions isolate writers. Not RT-safe: never call from the control loop.
 
 #include <cstdint>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <string_view>
-#include <unordered_map>
-#include <vector>
-
-struct sqlite3;
-struct sqlite3_stmt;
 
 namespace shakelab::storage {
 
-class Database;
+enum class Dialect { kSqlite, kPostgres };
+
+/// The backend side of a Statement. Implemented by each backend; users go through Statement.
+class StatementImpl {
+ public:
+  virtual ~StatementImpl() = default;
+  virtual void bind_int64(int index, std::int64_t value) = 0;
+  virtual void bind_double(int index, double value) = 0;
+  virtual void bind_text(int index, std::string_view text) = 0;
+  virtual void bind_blob(int index, std::span<const std::byte> bytes) = 0;
+  /// A NULL of the given kind (PostgreSQL needs a type for `?1 IS NULL`).
+  enum class NullType { kInt64, kDouble, kText, kBlob };
+  virtual void bind_null(int index, NullType type) = 0;
+  virtual bool step() = 0;
+  virtual std::int64_t column_int64(int col) const = 0;
+  virtual double column_double(int col) const = 0;
+  virtual std::string column_text(int col) const = 0;
+  virtual bool column_is_null(int col) const = 0;
+  virtual std::span<const std::byte> column_blob(int col) const = 0;
+  /// Called when the Statement is done: reset for reuse (a cached statement) or delete this.
+  virtual void release() noexcept = 0;
+};
 
 /// A prepared statement in use. Obtained from Database::prepare(); bind parameters (1-based),
-/// then step() through rows. Resets itself and clears its bindings on destruction so the
-/// cached statement is ready for the next user. Not copyable.
+/// then step() through rows. Releases itself on destruction so a cached statement is ready for
+/// the next user. Not copyable.
 class Statement {
  public:
+  explicit Statement(StatementImpl* impl) noexcept : impl_(impl) {}
   Statement(const Statement&) = delete;
   Statement& operator=(const Statement&) = delete;
-  Statement(Statement&& other) noexcept;
+  Statement(Statement&& other) noexcept : impl_(other.impl_) { other.impl_ = nullptr; }
   Statement& operator=(Statement&&) = delete;
-  ~Statement();
+  ~Statement() {
+    if (impl_ != nullptr) impl_->release();
+  }
 
-  Statement& bind(int index, std::int64_t value);
+  Statement& bind(int index, std::int64_t value) {
+    impl_->bind_int64(index, value);
+    return *this;
+  }
   Statement& bind(int index, int value) { return bind(index, static_cast<std::int64_t>(value)); }
-  Statement& bind(int index, double value);
-  Statement& bind(int index, std::string_view text);
+  Statement& bind(int index, double value) {
+    impl_->bind_double(index, value);
+    return *this;
+  }
+  Statement& bind(int index, std::string_view text) {
+    impl_->bind_text(index, text);
+    return *this;
+  }
   Statement& bind(int index, const char* text) { return bind(index, std::string_view(text)); }
   Statement& bind(int index, const std::string& text) {
     return bind(index, std::string_view(text));
   }
-  /// Binds NULL when the value is absent.
-  Statement& bind(int index, const std::optional<std::string>& text);
-  Statement& bind(int index, const std::optional<double>& value);
-  Statement& bind(int index, const std::optional<std::int64_t>& value);
-  Statement& bind_null(int index);
-  Statement& bind_blob(int index, std::span<const std::byte> bytes);
+  /// Binds a typed NULL when the value is absent.
+  Statement& bind(int index, const std::optional<std::string>& text) {
+    return text ? bind(index, std::string_view(*text))
+                : bind_null(index, StatementImpl::NullType::kText);
+  }
+  Statement& bind(int index, const std::optional<double>& value) {
+    return value ? bind(index, *value) : bind_null(index, StatementImpl::NullType::kDouble);
+  }
+  Statement& bind(int index, const std::optional<std::int64_t>& value) {
+    return value ? bind(index, *value) : bind_null(index, StatementImpl::NullType::kInt64);
+  }
+  Statement& bind_null(int index, StatementImpl::NullType type = StatementImpl::NullType::kText) {
+    impl_->bind_null(index, type);
+    return *this;
+  }
+  Statement& bind_blob(int index, std::span<const std::byte> bytes) {
+    impl_->bind_blob(index, bytes);
+    return *this;
+  }
 
   /// Advances: true when a row is available, false when done. Throws StorageError (or
   /// ConstraintError) on failure.
-  bool step();
+  bool step() { return impl_->step(); }
   /// Runs a statement that returns no rows (or whose rows are not wanted).
-  void run();
+  void run() {
+    while (step()) {
+    }
+  }
+  /// Runs an `INSERT ... RETURNING id` to completion and returns the id (SQLite refuses to
+  /// commit while a statement is still in progress).
+  std::int64_t run_returning_id() {
+    if (!step()) throw std::logic_error("INSERT ... RETURNING id returned no row");
+    const std::int64_t id = column_int64(0);
+    run();
+    return id;
+  }
 
-  std::int64_t column_int64(int col) const;
-  double column_double(int col) const;
-  std::string column_text(int col) const;
-  std::optional<std::string> column_optional_text(int col) const;
-  std::optional<double> column_optional_double(int col) const;
-  std::optional<std::int64_t> column_optional_int64(int col) const;
-  bool column_is_null(int col) const;
-  /// The BLOB bytes; valid until the next step()/reset.
-  std::span<const std::byte> column_blob(int col) const;
+  std::int64_t column_int64(int col) const { return impl_->column_int64(col); }
+  double column_double(int col) const { return impl_->column_double(col); }
+  std::string column_text(int col) const { return impl_->column_text(col); }
+  std::optional<std::string> column_optional_text(int col) const {
+    if (column_is_null(col)) return std::nullopt;
+    return column_text(col);
+  }
+  std::optional<double> column_optional_double(int col) const {
+    if (column_is_null(col)) return std::nullopt;
+    return column_double(col);
+  }
+  std::optional<std::int64_t> column_optional_int64(int col) const {
+    if (column_is_null(col)) return std::nullopt;
+    return column_int64(col);
+  }
+  bool column_is_null(int col) const { return impl_->column_is_null(col); }
+  /// The BLOB bytes; valid until the next step() or the Statement's end.
+  std::span<const std::byte> column_blob(int col) const { return impl_->column_blob(col); }
 
  private:
-  friend class Database;
-  Statement(Database* db, sqlite3_stmt* stmt, bool* in_use) noexcept
-      : db_(db), stmt_(stmt), in_use_(in_use) {}
-  void check_bind(int rc, int index);
-
-  Database* db_;
-  sqlite3_stmt* stmt_;
-  bool* in_use_;  // the cache entry's flag; nullptr for an uncached statement we own
+  StatementImpl* impl_;
 };
 
-/// One SQLite connection. Opening applies the connection settings:
-/// - journal_mode=WAL: readers do not block the writer (the API reads while a run writes);
-/// - foreign_keys=ON: a run cannot reference a missing spec, a spec in use cannot be deleted;
-/// - busy_timeout: another process (a backup, the sqlite3 shell) holding a lock is waited for;
-/// - synchronous=FULL: a lab record must survive a power loss, not only a process crash; WAL
-///   with NORMAL could lose the last committed run. At our write rate (a handful of commits
-///   per job) the cost of an fsync per commit is negligible.
+/// One connection to the archive's database. Open with open_database().
 class Database {
  public:
-  /// Busy timeout applied at open.
-  static constexpr int kBusyTimeoutMs = 5000;
-
-  /// Opens (creating if missing) the database at `path`; ":memory:" for a private in-memory
-  /// database. Throws StorageError if the file cannot be opened or a setting is refused.
-  explicit Database(const std::string& path);
-  ~Database();
+  virtual ~Database() = default;
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;
+
+  virtual Dialect dialect() const = 0;
 
   /// Takes the connection lock (recursive). Hold it across any sequence of statements that
   /// must not interleave with other threads; Transaction does so itself.
@@ -105,55 +152,65 @@ class Database {
     return std::unique_lock<std::recursive_mutex>(mutex_);
   }
 
-  /// A prepared statement for `sql`, from the cache (prepared once per connection). If the
-  /// cached one is still in use by an enclosing caller, a fresh statement is prepared. The
-  /// caller must hold lock() for as long as the Statement lives.
-  Statement prepare(std::string_view sql);
-
-  /// Executes one or more statements without results (migration scripts, PRAGMAs).
-  void exec(std::string_view sql);
-
-  /// `PRAGMA name` read back as text (first column of the first row), e.g. "wal".
-  std::string pragma(std::string_view name);
-
-  /// Rowid of the last successful INSERT on this connection.
-  std::int64_t last_insert_rowid() const;
-  /// Rows changed by the last INSERT/UPDATE/DELETE.
-  int changes() const;
+  /// A prepared statement for `sql`. The caller must hold lock() while the Statement lives.
+  virtual Statement prepare(std::string_view sql) = 0;
+  /// Executes one or more statements without parameters or results (migrations, settings).
+  virtual void exec(std::string_view sql) = 0;
+  /// Rows changed by the last INSERT/UPDATE/DELETE on this connection.
+  virtual int changes() const = 0;
   /// True while a transaction is open on this connection.
-  bool in_transaction() const;
-  /// The path given to the constructor.
-  const std::string& path() const { return path_; }
+  virtual bool in_transaction() const = 0;
 
-  /// Throws StorageError/ConstraintError unless rc is SQLITE_OK/ROW/DONE; `what` prefixes the
-  /// message.
-  void check(int rc, std::string_view what) const;
+  /// Starts the outermost transaction. `snapshot`: a read-only, consistent view of the whole
+  /// database for its duration (PostgreSQL REPEATABLE READ; SQLite's read transaction in WAL).
+  /// Otherwise a write transaction (SQLite BEGIN IMMEDIATE, PostgreSQL READ COMMITTED).
+  virtual void begin(bool snapshot) = 0;
+  /// Serialises writers on `key` until the end of the current transaction, across processes
+  /// (PostgreSQL advisory lock; SQLite's BEGIN IMMEDIATE already serialises every writer).
+  virtual void lock_key(std::string_view key) = 0;
 
-  /// Raw handle, for tests and diagnostics only.
-  sqlite3* handle() const { return db_; }
+  /// Claims `key` for the life of this connection, across processes: false when another
+  /// connection holds it. PostgreSQL: a session advisory lock (freed when the process dies, so
+  /// a killed server's claim ends with its connection); SQLite: flock on a file beside the
+  /// database (always true for ":memory:").
+  virtual bool try_claim(std::string_view key) = 0;
+
+  /// Schema version (0 for an empty database), and its update inside a migration transaction.
+  virtual int schema_version() = 0;
+  virtual void set_schema_version(int version) = 0;
+
+  /// Bytes the archive's tables occupy on disk (indexes and large values included).
+  virtual std::int64_t size_bytes() = 0;
+  /// The backend's consistency check: "ok" when healthy, else its findings.
+  virtual std::string integrity_check() = 0;
+
+  /// The location given at open (a password never appears in it).
+  const std::string& location() const { return location_; }
+
+ protected:
+  explicit Database(std::string location) : location_(std::move(location)) {}
 
  private:
-  friend class Statement;
-  struct CachedStatement {
-    sqlite3_stmt* stmt = nullptr;
-    bool in_use = false;
-  };
-  static void release(sqlite3_stmt* stmt, bool* in_use) noexcept;
-
-  std::string path_;
-  sqlite3* db_ = nullptr;
+  std::string location_;
   mutable std::recursive_mutex mutex_;
-  std::unordered_map<std::string, CachedStatement> cache_;
 };
 
+/// Opens the archive database named by `url`:
+/// - `sqlite:///ABSOLUTE/PATH`, `sqlite://RELATIVE/PATH`, a plain path, or ":memory:" (SQLite);
+/// - `postgresql://USER@HOST:PORT/DB[?param=...]` (also `postgres://`): libpq connection URI.
+///   The password comes from a password file (PGPASSFILE, ~/.pgpass or `?passfile=PATH`), never
+///   from the URL: a URL with a password throws std::invalid_argument.
+/// Throws StorageError when the database cannot be opened or reached.
+std::unique_ptr<Database> open_database(const std::string& url);
+
 /// RAII transaction: `Transaction t(db); ...; t.commit();` - rolls back when destroyed without
-/// commit (an exception escaped). Holds the connection lock for its lifetime. The outermost
-/// transaction is BEGIN IMMEDIATE (takes the write lock up front, so it cannot fail half-way
-/// with SQLITE_BUSY on lock upgrade); a nested one becomes a SAVEPOINT, so repository methods
-/// that open their own transaction compose inside a caller's.
+/// commit (an exception escaped). Holds the connection lock for its lifetime. A nested one
+/// becomes a SAVEPOINT, so repository methods that open their own transaction compose inside a
+/// caller's.
 class Transaction {
  public:
-  explicit Transaction(Database& db);
+  enum class Mode { kWrite, kSnapshot };
+  explicit Transaction(Database& db, Mode mode = Mode::kWrite);
   ~Transaction();
   Transaction(const Transaction&) = delete;
   Transaction& operator=(const Transaction&) = delete;

@@ -4,29 +4,32 @@
 
 #include "storage/blob.hpp"
 #include "storage/errors.hpp"
+#include "storage/ownership.hpp"
 
 namespace shakelab::storage {
 
 namespace {
 
 constexpr const char* kSelect =
-    "SELECT i.id, i.status, i.request, i.created_at, i.started_at, i.finished_at, i.created_by, "
+    "SELECT i.id, i.table_name, i.status, i.request, i.created_at, i.started_at, i.finished_at, "
+    "i.created_by, "
     "i.error, i.hydraulics, i.quality, EXISTS (SELECT 1 FROM identification_approvals a "
     "WHERE a.identification_id = i.id AND a.superseded_at IS NULL) FROM identifications i ";
 
 IdentificationRecord read_identification(const Statement& s) {
   IdentificationRecord r;
   r.id = s.column_int64(0);
-  r.status = parse_identification_status(s.column_text(1));
-  r.request = s.column_text(2);
-  r.created_at = s.column_text(3);
-  r.started_at = s.column_optional_text(4);
-  r.finished_at = s.column_optional_text(5);
-  r.created_by = s.column_text(6);
-  r.error = s.column_optional_text(7);
-  r.hydraulics = s.column_optional_text(8);
-  r.quality = s.column_optional_text(9);
-  r.approved = s.column_int64(10) != 0;
+  r.table_name = s.column_text(1);
+  r.status = parse_identification_status(s.column_text(2));
+  r.request = s.column_text(3);
+  r.created_at = s.column_text(4);
+  r.started_at = s.column_optional_text(5);
+  r.finished_at = s.column_optional_text(6);
+  r.created_by = s.column_text(7);
+  r.error = s.column_optional_text(8);
+  r.hydraulics = s.column_optional_text(9);
+  r.quality = s.column_optional_text(10);
+  r.approved = s.column_int64(11) != 0;
   return r;
 }
 
@@ -43,28 +46,26 @@ std::string id_text(std::int64_t id) { return "identification " + std::to_string
 
 }  // namespace
 
-IdentificationStatus IdentificationRepository::status_of(std::int64_t id) {
-  auto s = db_.prepare("SELECT status FROM identifications WHERE id = ?");
-  s.bind(1, id);
-  if (!s.step()) throw NotFound(id_text(id) + " does not exist");
-  return parse_identification_status(s.column_text(0));
+IdentificationStatus IdentificationRepository::own_status(std::int64_t id) {
+  return parse_identification_status(
+      detail::own_status(db_, "identifications", id, table_, id_text(id)));
 }
 
 std::int64_t IdentificationRepository::insert(const NewIdentification& identification) {
   auto lock = db_.lock();
   auto s = db_.prepare(
-      "INSERT INTO identifications (status, request, created_at, created_by) "
-      "VALUES ('queued', ?, ?, ?)");
-  s.bind(1, identification.request)
-      .bind(2, identification.created_at)
-      .bind(3, identification.created_by)
-      .run();
-  return db_.last_insert_rowid();
+      "INSERT INTO identifications (table_name, status, request, created_at, created_by) "
+      "VALUES (?, 'queued', ?, ?, ?) RETURNING id");
+  return s.bind(1, table_)
+      .bind(2, identification.request)
+      .bind(3, identification.created_at)
+      .bind(4, identification.created_by)
+      .run_returning_id();
 }
 
 void IdentificationRepository::mark_running(std::int64_t id, const std::string& started_at) {
   Transaction t(db_);
-  const auto status = status_of(id);
+  const auto status = own_status(id);
   if (status != IdentificationStatus::kQueued) {
     throw Conflict(id_text(id) + " is " + std::string(to_string(status)) + ", not queued");
   }
@@ -82,7 +83,7 @@ void IdentificationRepository::complete(std::int64_t id, const IdentificationRes
     if (name.empty()) throw std::invalid_argument("spectrum name must not be empty");
   }
   Transaction t(db_);
-  const auto status = status_of(id);
+  const auto status = own_status(id);
   if (status != IdentificationStatus::kRunning) {
     throw Conflict(id_text(id) + " is " + std::string(to_string(status)) +
                    ", only a running identification can complete");
@@ -113,7 +114,7 @@ void IdentificationRepository::complete(std::int64_t id, const IdentificationRes
 void IdentificationRepository::fail(std::int64_t id, const std::string& finished_at,
                                     const std::string& error) {
   Transaction t(db_);
-  const auto status = status_of(id);
+  const auto status = own_status(id);
   if (status != IdentificationStatus::kQueued && status != IdentificationStatus::kRunning) {
     throw Conflict(id_text(id) + " is " + std::string(to_string(status)) +
                    ", only a queued or running identification can fail");
@@ -132,19 +133,26 @@ std::optional<IdentificationRecord> IdentificationRepository::get(std::int64_t i
   return read_identification(s);
 }
 
-std::vector<IdentificationRecord> IdentificationRepository::list(const Page& page) {
+std::vector<IdentificationRecord> IdentificationRepository::list(const Page& page,
+                                                                 const TableSelector& table) {
   validate(page);
+  const auto scope = detail::table_param(table, table_);
   auto lock = db_.lock();
-  auto s = db_.prepare(std::string(kSelect) + "ORDER BY i.id DESC LIMIT ? OFFSET ?");
-  s.bind(1, page.limit).bind(2, page.offset);
+  auto s = db_.prepare(std::string(kSelect) +
+                       "WHERE (?1 IS NULL OR i.table_name = ?1) "
+                       "ORDER BY i.id DESC LIMIT ?2 OFFSET ?3");
+  s.bind(1, scope).bind(2, page.limit).bind(3, page.offset);
   std::vector<IdentificationRecord> out;
   while (s.step()) out.push_back(read_identification(s));
   return out;
 }
 
-std::int64_t IdentificationRepository::count() {
+std::int64_t IdentificationRepository::count(const TableSelector& table) {
+  const auto scope = detail::table_param(table, table_);
   auto lock = db_.lock();
-  auto s = db_.prepare("SELECT count(*) FROM identifications");
+  auto s =
+      db_.prepare("SELECT count(*) FROM identifications WHERE (?1 IS NULL OR table_name = ?1)");
+  s.bind(1, scope);
   s.step();
   return s.column_int64(0);
 }
@@ -171,7 +179,10 @@ IdentificationRecord IdentificationRepository::approve(std::int64_t id,
                                                        const std::string& approved_by,
                                                        const std::string& approved_at) {
   Transaction t(db_);
-  const auto status = status_of(id);
+  // Two engineers approving on one table at once take turns instead of one failing on the
+  // one-current-approval index.
+  db_.lock_key("approve:" + table_);
+  const auto status = own_status(id);
   if (status != IdentificationStatus::kCompleted) {
     throw Conflict(id_text(id) + " is " + std::string(to_string(status)) +
                    ", only a completed identification can be approved");
@@ -179,13 +190,14 @@ IdentificationRecord IdentificationRepository::approve(std::int64_t id,
   if (approved_id() != id) {
     {
       auto s = db_.prepare(
-          "UPDATE identification_approvals SET superseded_at = ? WHERE superseded_at IS NULL");
-      s.bind(1, approved_at).run();
+          "UPDATE identification_approvals SET superseded_at = ? "
+          "WHERE superseded_at IS NULL AND table_name = ?");
+      s.bind(1, approved_at).bind(2, table_).run();
     }
     auto s = db_.prepare(
-        "INSERT INTO identification_approvals (identification_id, approved_by, approved_at) "
-        "VALUES (?, ?, ?)");
-    s.bind(1, id).bind(2, approved_by).bind(3, approved_at).run();
+        "INSERT INTO identification_approvals (table_name, identification_id, approved_by, "
+        "approved_at) VALUES (?, ?, ?, ?)");
+    s.bind(1, table_).bind(2, id).bind(3, approved_by).bind(4, approved_at).run();
   }
   auto record = get(id);
   t.commit();
@@ -195,7 +207,9 @@ IdentificationRecord IdentificationRepository::approve(std::int64_t id,
 std::optional<std::int64_t> IdentificationRepository::approved_id() {
   auto lock = db_.lock();
   auto s = db_.prepare(
-      "SELECT identification_id FROM identification_approvals WHERE superseded_at IS NULL");
+      "SELECT identification_id FROM identification_approvals "
+      "WHERE superseded_at IS NULL AND table_name = ?");
+  s.bind(1, table_);
   if (!s.step()) return std::nullopt;
   return s.column_int64(0);
 }
@@ -213,7 +227,8 @@ std::vector<Approval> IdentificationRepository::approval_history() {
   auto lock = db_.lock();
   auto s = db_.prepare(
       "SELECT identification_id, approved_by, approved_at, superseded_at "
-      "FROM identification_approvals ORDER BY id");
+      "FROM identification_approvals WHERE table_name = ? ORDER BY id");
+  s.bind(1, table_);
   return read_approvals(s);
 }
 

@@ -25,6 +25,7 @@ struct NewIdentification {
 
 struct IdentificationRecord {
   std::int64_t id = 0;
+  std::string table_name;  ///< the shake table identified
   IdentificationStatus status = IdentificationStatus::kQueued;
   std::string request;
   std::string created_at;
@@ -34,7 +35,7 @@ struct IdentificationRecord {
   std::optional<std::string> error;       ///< failure message or interruption reason
   std::optional<std::string> hydraulics;  ///< identified hydraulic parameters (JSON)
   std::optional<std::string> quality;     ///< coherence/condition figures (JSON)
-  bool approved = false;                  ///< holds the current approval
+  bool approved = false;                  ///< holds its table's current approval
 };
 
 /// Named spectra of one identification. Real ones (freq_hz [Hz], coherence, ...) and complex
@@ -58,11 +59,14 @@ struct Approval {
   std::optional<std::string> superseded_at;  ///< null while this is the current approval
 };
 
+/// Identifications of every table; this repository creates and changes those of `table` (this
+/// server's shake table) only: a change to another table's throws ForeignTable. Each table has
+/// its own approved identification.
 class IdentificationRepository {
  public:
-  explicit IdentificationRepository(Database& db) : db_(db) {}
+  IdentificationRepository(Database& db, const std::string& table) : db_(db), table_(table) {}
 
-  /// A new identification, status queued. Returns its id.
+  /// A new identification of this table, status queued. Returns its id.
   std::int64_t insert(const NewIdentification& identification);
   /// queued -> running. NotFound / Conflict (from any other status).
   void mark_running(std::int64_t id, const std::string& started_at);
@@ -72,10 +76,11 @@ class IdentificationRepository {
   /// queued|running -> failed with the message. NotFound / Conflict.
   void fail(std::int64_t id, const std::string& finished_at, const std::string& error);
 
+  /// Any table's.
   std::optional<IdentificationRecord> get(std::int64_t id);
-  /// Newest first.
-  std::vector<IdentificationRecord> list(const Page& page);
-  std::int64_t count();
+  /// Newest first, of the selected table(s) (records.hpp: "" own, "*" all, or a name).
+  std::vector<IdentificationRecord> list(const Page& page, const TableSelector& table = {});
+  std::int64_t count(const TableSelector& table = {});
 
   /// The named spectra (all when `names` is empty); names not stored are left out.
   Spectra get_spectra(std::int64_t id, std::span<const std::string> names = {});
@@ -85,16 +90,18 @@ class IdentificationRepository {
   /// NotFound; Conflict unless the identification is completed. Returns the updated record.
   IdentificationRecord approve(std::int64_t id, const std::string& approved_by,
                                const std::string& approved_at);
-  /// The currently approved identification, if any.
+  /// This table's currently approved identification, if any.
   std::optional<std::int64_t> approved_id();
   /// The approval history of one identification, oldest first.
   std::vector<Approval> approvals(std::int64_t id);
-  /// Every approval in the archive, oldest first.
+  /// Every approval of this table, oldest first.
   std::vector<Approval> approval_history();
 
  private:
-  IdentificationStatus status_of(std::int64_t id);  // NotFound when missing
+  // NotFound when missing, ForeignTable when another table's.
+  IdentificationStatus own_status(std::int64_t id);
   Database& db_;
+  const std::string& table_;
 };
 
 }  // namespace shakelab::storage

@@ -7,11 +7,23 @@
 namespace shakelab::storage {
 
 int latest_schema_version() {
-  const auto migrations = embedded_migrations();
+  const auto migrations = embedded_migrations(Dialect::kSqlite);
   return migrations.empty() ? 0 : migrations.back().version;
 }
 
-int schema_version(Database& db) { return std::stoi(db.pragma("user_version")); }
+int schema_version(Database& db) { return db.schema_version(); }
+
+namespace {
+
+void check_newer(Database& db, int current, int last) {
+  if (current > last) {
+    throw StorageError("database '" + db.location() + "' has schema version " +
+                       std::to_string(current) + ", newer than this binary knows (" +
+                       std::to_string(last) + ")");
+  }
+}
+
+}  // namespace
 
 int migrate(Database& db, std::span<const Migration> migrations, int target) {
   for (std::size_t i = 0; i < migrations.size(); ++i) {
@@ -28,31 +40,30 @@ int migrate(Database& db, std::span<const Migration> migrations, int target) {
                        std::to_string(last));
   }
   auto lock = db.lock();
-  const int current = schema_version(db);
-  if (current > last) {
-    throw StorageError("database '" + db.path() + "' has schema version " +
-                       std::to_string(current) + ", newer than this binary knows (" +
-                       std::to_string(last) + ")");
-  }
+  const int start = db.schema_version();
+  check_newer(db, start, last);
   int applied = 0;
-  for (int v = current + 1; v <= target; ++v) {
+  for (int v = start + 1; v <= target; ++v) {
     const Migration& m = migrations[static_cast<std::size_t>(v - 1)];
     Transaction t(db);
+    db.lock_key("shakelab-migrate");
+    const int current = db.schema_version();  // another server may have migrated meanwhile
+    check_newer(db, current, last);
+    if (current >= v) continue;
     try {
       db.exec(m.sql);
     } catch (const StorageError& e) {
       throw StorageError("migration " + std::string(m.name) + " failed: " + e.what(),
-                         e.sqlite_code());
+                         e.sqlite_code(), e.sqlstate());
     }
-    // user_version lives in the database header, written inside this transaction: the schema
-    // change and its version number commit or roll back together.
-    db.exec("PRAGMA user_version = " + std::to_string(v));
+    // The schema change and its version number commit or roll back together.
+    db.set_schema_version(v);
     t.commit();
     ++applied;
   }
   return applied;
 }
 
-int migrate(Database& db) { return migrate(db, embedded_migrations()); }
+int migrate(Database& db) { return migrate(db, embedded_migrations(db.dialect())); }
 
 }  // namespace shakelab::storage

@@ -77,3 +77,28 @@ void validate(const Page& page) {
 }
 
 }  // namespace shakelab::storage
+
+namespace shakelab::storage {
+
+void validate_table_name(std::string_view name) {
+  if (name.empty() || name.size() > 64) {
+    throw std::invalid_argument("table name must be 1 to 64 characters, got " +
+                                std::to_string(name.size()));
+  }
+  for (char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '.' || c == '_' || c == '-';
+    if (!ok) {
+      throw std::invalid_argument(
+          "table name may hold only letters, digits, '.', '_' and '-' (got a byte 0x" +
+          [&] {
+            static const char* hex = "0123456789abcdef";
+            const auto u = static_cast<unsigned char>(c);
+            return std::string{hex[u >> 4], hex[u & 15]};
+          }() +
+          ")");
+    }
+  }
+}
+
+}  // namespace shakelab::storage

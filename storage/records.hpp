@@ -17,6 +17,15 @@ struct Page {
   std::int64_t offset = 0;
 };
 
+/// The table name of records made before the fleet (schema 3) and of a server not given one.
+inline constexpr std::string_view kDefaultTableName = "table-1";
+/// As a listing's table selector: every table's records.
+inline constexpr std::string_view kAllTables = "*";
+
+/// Which table's records a listing covers: "" this archive's own table, "*" all tables,
+/// otherwise the table of that name.
+using TableSelector = std::string;
+
 enum class IdentificationStatus { kQueued, kRunning, kCompleted, kFailed, kInterrupted };
 enum class RunStatus { kQueued, kRunning, kCompleted, kAborted, kFailed, kInterrupted };
 enum class Role { kViewer, kOperator, kEngineer };
@@ -33,5 +42,9 @@ Role parse_role(std::string_view text);
 
 /// Throws std::invalid_argument for a negative limit or offset.
 void validate(const Page& page);
+
+/// A table name is 1..64 characters of A-Z a-z 0-9 . _ - (it appears in URLs, file names and
+/// log lines). Throws std::invalid_argument saying what is wrong.
+void validate_table_name(std::string_view name);
 
 }  // namespace shakelab::storage

@@ -3,61 +3,57 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "storage/blob.hpp"
 #include "storage/errors.hpp"
+#include "storage/ownership.hpp"
+#include "storage/signal_codec.hpp"
 
 namespace shakelab::storage {
 
 namespace {
 
 constexpr const char* kSelect =
-    "SELECT id, spec_id, identification_id, status, level_db, request, created_at, started_at, "
-    "finished_at, created_by, metrics, abort_reason, abort_detail, abort_time_s, error "
-    "FROM runs ";
+    "SELECT id, table_name, spec_id, identification_id, status, level_db, request, created_at, "
+    "started_at, finished_at, created_by, metrics, abort_reason, abort_detail, abort_time_s, "
+    "error, signals_deleted_at FROM runs ";
 
-// Filters are bound as (?1 IS NULL OR column = ?1) so one cached statement serves all of them.
+// Filters are bound as (?N IS NULL OR column = ?N) so one statement serves all of them.
 constexpr const char* kWhere =
-    "WHERE (?1 IS NULL OR spec_id = ?1) AND (?2 IS NULL OR status = ?2) ";
+    "WHERE (?1 IS NULL OR spec_id = ?1) AND (?2 IS NULL OR status = ?2) "
+    "AND (?3 IS NULL OR table_name = ?3) ";
 
 RunRecord read_run(const Statement& s) {
   RunRecord r;
   r.id = s.column_int64(0);
-  r.spec_id = s.column_int64(1);
-  r.identification_id = s.column_optional_int64(2);
-  r.status = parse_run_status(s.column_text(3));
-  r.level_db = s.column_double(4);
-  r.request = s.column_text(5);
-  r.created_at = s.column_text(6);
-  r.started_at = s.column_optional_text(7);
-  r.finished_at = s.column_optional_text(8);
-  r.created_by = s.column_text(9);
-  r.metrics = s.column_optional_text(10);
-  r.abort_reason = s.column_optional_text(11);
-  r.abort_detail = s.column_optional_text(12);
-  r.abort_time_s = s.column_optional_double(13);
-  r.error = s.column_optional_text(14);
+  r.table_name = s.column_text(1);
+  r.spec_id = s.column_int64(2);
+  r.identification_id = s.column_optional_int64(3);
+  r.status = parse_run_status(s.column_text(4));
+  r.level_db = s.column_double(5);
+  r.request = s.column_text(6);
+  r.created_at = s.column_text(7);
+  r.started_at = s.column_optional_text(8);
+  r.finished_at = s.column_optional_text(9);
+  r.created_by = s.column_text(10);
+  r.metrics = s.column_optional_text(11);
+  r.abort_reason = s.column_optional_text(12);
+  r.abort_detail = s.column_optional_text(13);
+  r.abort_time_s = s.column_optional_double(14);
+  r.error = s.column_optional_text(15);
+  r.signals_deleted_at = s.column_optional_text(16);
   return r;
 }
 
-void bind_filter(Statement& s, const RunFilter& f) {
+void bind_filter(Statement& s, const RunFilter& f, const std::string& own) {
   s.bind(1, f.spec_id);
-  if (f.status) {
-    s.bind(2, to_string(*f.status));
-  } else {
-    s.bind_null(2);
-  }
+  s.bind(2, f.status ? std::optional<std::string>(to_string(*f.status)) : std::nullopt);
+  s.bind(3, detail::table_param(f.table, own));
 }
 
 std::string run_text(std::int64_t id) { return "run " + std::to_string(id); }
 
-}  // namespace
+bool is_terminal(RunStatus s) { return s != RunStatus::kQueued && s != RunStatus::kRunning; }
 
-RunStatus RunRepository::status_of(std::int64_t id) {
-  auto s = db_.prepare("SELECT status FROM runs WHERE id = ?");
-  s.bind(1, id);
-  if (!s.step()) throw NotFound(run_text(id) + " does not exist");
-  return parse_run_status(s.column_text(0));
-}
+}  // namespace
 
 std::int64_t RunRepository::insert(const NewRun& run) {
   if (!std::isfinite(run.level_db)) {
@@ -66,37 +62,32 @@ std::int64_t RunRepository::insert(const NewRun& run) {
   }
   Transaction t(db_);
   // Checked explicitly for a NotFound naming the id; the foreign keys remain the guarantee.
-  {
-    auto s = db_.prepare("SELECT 1 FROM specs WHERE id = ?");
-    s.bind(1, run.spec_id);
-    if (!s.step()) throw NotFound("spec " + std::to_string(run.spec_id) + " does not exist");
-  }
+  const std::string spec = "spec " + std::to_string(run.spec_id);
+  detail::require_own(detail::owner_of(db_, "specs", run.spec_id, spec), table_, spec);
   if (run.identification_id) {
-    auto s = db_.prepare("SELECT 1 FROM identifications WHERE id = ?");
-    s.bind(1, *run.identification_id);
-    if (!s.step()) {
-      throw NotFound("identification " + std::to_string(*run.identification_id) +
-                     " does not exist");
-    }
+    const std::string ident = "identification " + std::to_string(*run.identification_id);
+    detail::require_own(detail::owner_of(db_, "identifications", *run.identification_id, ident),
+                        table_, ident);
   }
   auto s = db_.prepare(
-      "INSERT INTO runs (spec_id, identification_id, status, level_db, request, created_at, "
-      "created_by) VALUES (?, ?, 'queued', ?, ?, ?, ?)");
-  s.bind(1, run.spec_id)
-      .bind(2, run.identification_id)
-      .bind(3, run.level_db)
-      .bind(4, run.request)
-      .bind(5, run.created_at)
-      .bind(6, run.created_by)
-      .run();
-  const auto id = db_.last_insert_rowid();
+      "INSERT INTO runs (table_name, spec_id, identification_id, status, level_db, request, "
+      "created_at, created_by) VALUES (?, ?, ?, 'queued', ?, ?, ?, ?) RETURNING id");
+  const auto id = s.bind(1, table_)
+                      .bind(2, run.spec_id)
+                      .bind(3, run.identification_id)
+                      .bind(4, run.level_db)
+                      .bind(5, run.request)
+                      .bind(6, run.created_at)
+                      .bind(7, run.created_by)
+                      .run_returning_id();
+
   t.commit();
   return id;
 }
 
 void RunRepository::mark_running(std::int64_t id, const std::string& started_at) {
   Transaction t(db_);
-  const auto status = status_of(id);
+  const auto status = parse_run_status(detail::own_status(db_, "runs", id, table_, run_text(id)));
   if (status != RunStatus::kQueued) {
     throw Conflict(run_text(id) + " is " + std::string(to_string(status)) + ", not queued");
   }
@@ -120,9 +111,14 @@ void RunRepository::finish(std::int64_t id, const RunResult& result,
                                   " must be finite and > 0");
     }
   }
+  // Compressed before the transaction: other threads keep the connection meanwhile.
+  std::vector<EncodedSignal> encoded;
+  encoded.reserve(signals.size());
+  for (const Signal& sig : signals) encoded.push_back(encode_signal(sig.samples));
+
   Transaction t(db_);
-  const auto status = status_of(id);
-  if (status != RunStatus::kQueued && status != RunStatus::kRunning) {
+  const auto status = parse_run_status(detail::own_status(db_, "runs", id, table_, run_text(id)));
+  if (is_terminal(status)) {
     throw Conflict(run_text(id) + " is " + std::string(to_string(status)) +
                    ", only a queued or running run can finish");
   }
@@ -140,14 +136,17 @@ void RunRepository::finish(std::int64_t id, const RunResult& result,
         .bind(8, id)
         .run();
   }
-  for (const Signal& sig : signals) {
+  for (std::size_t i = 0; i < signals.size(); ++i) {
     auto s = db_.prepare(
-        "INSERT INTO run_signals (run_id, name, dt_s, samples, data) VALUES (?, ?, ?, ?, ?)");
+        "INSERT INTO run_signals (run_id, name, dt_s, samples, codec, stored_bytes, data) "
+        "VALUES (?, ?, ?, ?, ?, ?, ?)");
     s.bind(1, id)
-        .bind(2, sig.name)
-        .bind(3, sig.dt_s)
-        .bind(4, static_cast<std::int64_t>(sig.samples.size()))
-        .bind_blob(5, encode_f64(sig.samples))
+        .bind(2, signals[i].name)
+        .bind(3, signals[i].dt_s)
+        .bind(4, static_cast<std::int64_t>(signals[i].samples.size()))
+        .bind(5, encoded[i].codec)
+        .bind(6, static_cast<std::int64_t>(encoded[i].bytes.size()))
+        .bind_blob(7, encoded[i].bytes)
         .run();
   }
   t.commit();
@@ -164,9 +163,9 @@ std::optional<RunRecord> RunRepository::get(std::int64_t id) {
 std::vector<RunRecord> RunRepository::list(const RunFilter& filter, const Page& page) {
   validate(page);
   auto lock = db_.lock();
-  auto s = db_.prepare(std::string(kSelect) + kWhere + "ORDER BY id DESC LIMIT ?3 OFFSET ?4");
-  bind_filter(s, filter);
-  s.bind(3, page.limit).bind(4, page.offset);
+  auto s = db_.prepare(std::string(kSelect) + kWhere + "ORDER BY id DESC LIMIT ?4 OFFSET ?5");
+  bind_filter(s, filter, table_);
+  s.bind(4, page.limit).bind(5, page.offset);
   std::vector<RunRecord> out;
   while (s.step()) out.push_back(read_run(s));
   return out;
@@ -175,7 +174,7 @@ std::vector<RunRecord> RunRepository::list(const RunFilter& filter, const Page& 
 std::int64_t RunRepository::count(const RunFilter& filter) {
   auto lock = db_.lock();
   auto s = db_.prepare(std::string("SELECT count(*) FROM runs ") + kWhere);
-  bind_filter(s, filter);
+  bind_filter(s, filter, table_);
   s.step();
   return s.column_int64(0);
 }
@@ -186,17 +185,19 @@ std::vector<Signal> RunRepository::get_signals(std::int64_t id,
   std::vector<Signal> out;
   auto read = [&](Statement& s) {
     while (s.step()) {
-      out.push_back({s.column_text(0), s.column_double(1), decode_f64(s.column_blob(2))});
+      out.push_back({s.column_text(0), s.column_double(1),
+                     decode_signal(s.column_text(3), s.column_blob(4), s.column_int64(2))});
     }
   };
+  constexpr const char* kColumns = "SELECT name, dt_s, samples, codec, data FROM run_signals ";
   if (names.empty()) {
-    auto s = db_.prepare("SELECT name, dt_s, data FROM run_signals WHERE run_id = ? ORDER BY name");
+    auto s = db_.prepare(std::string(kColumns) + "WHERE run_id = ? ORDER BY name");
     s.bind(1, id);
     read(s);
     return out;
   }
   for (const std::string& name : names) {
-    auto s = db_.prepare("SELECT name, dt_s, data FROM run_signals WHERE run_id = ? AND name = ?");
+    auto s = db_.prepare(std::string(kColumns) + "WHERE run_id = ? AND name = ?");
     s.bind(1, id).bind(2, name);
     read(s);
   }
@@ -205,11 +206,70 @@ std::vector<Signal> RunRepository::get_signals(std::int64_t id,
 
 std::vector<SignalInfo> RunRepository::signal_info(std::int64_t id) {
   auto lock = db_.lock();
-  auto s =
-      db_.prepare("SELECT name, dt_s, samples FROM run_signals WHERE run_id = ? ORDER BY name");
+  auto s = db_.prepare(
+      "SELECT name, dt_s, samples, codec, stored_bytes FROM run_signals WHERE run_id = ? "
+      "ORDER BY name");
   s.bind(1, id);
   std::vector<SignalInfo> out;
-  while (s.step()) out.push_back({s.column_text(0), s.column_double(1), s.column_int64(2)});
+  while (s.step()) {
+    out.push_back({s.column_text(0), s.column_double(1), s.column_int64(2), s.column_text(3),
+                   s.column_int64(4)});
+  }
+  return out;
+}
+
+SignalsRemoved RunRepository::remove_signals(std::int64_t id, const std::string& at) {
+  Transaction t(db_);
+  const auto status = parse_run_status(detail::own_status(db_, "runs", id, table_, run_text(id)));
+  if (!is_terminal(status)) {
+    throw Conflict(run_text(id) + " is " + std::string(to_string(status)) +
+                   "; its signals can be deleted once it has finished");
+  }
+  SignalsRemoved out;
+  {
+    auto s = db_.prepare(
+        "SELECT count(*), CAST(coalesce(sum(stored_bytes), 0) AS BIGINT) FROM run_signals "
+        "WHERE run_id = ?");
+    s.bind(1, id).step();
+    out.signals = s.column_int64(0);
+    out.stored_bytes = s.column_int64(1);
+  }
+  {
+    auto s = db_.prepare("DELETE FROM run_signals WHERE run_id = ?");
+    s.bind(1, id).run();
+  }
+  auto s = db_.prepare(
+      "UPDATE runs SET signals_deleted_at = ? WHERE id = ? AND signals_deleted_at IS NULL");
+  s.bind(1, at).bind(2, id).run();
+  out.runs = db_.changes();
+  t.commit();
+  return out;
+}
+
+SignalsRemoved RunRepository::prune(const std::string& cutoff, bool keep_approved,
+                                    const std::string& at) {
+  Transaction t(db_);
+  // The runs to prune, kept in a temporary list so the three statements agree on them.
+  constexpr const char* kVictims =
+      "SELECT id FROM runs WHERE table_name = ?1 AND signals_deleted_at IS NULL "
+      "AND status NOT IN ('queued', 'running') AND finished_at IS NOT NULL "
+      "AND finished_at < ?2 AND (?3 = 0 OR identification_id IS NULL OR identification_id "
+      "NOT IN (SELECT identification_id FROM identification_approvals "
+      "WHERE superseded_at IS NULL AND table_name = ?1))";
+  std::vector<std::int64_t> ids;
+  {
+    auto s = db_.prepare(kVictims);
+    s.bind(1, table_).bind(2, cutoff).bind(3, keep_approved ? 1 : 0);
+    while (s.step()) ids.push_back(s.column_int64(0));
+  }
+  SignalsRemoved out;
+  for (const auto id : ids) {
+    const auto one = remove_signals(id, at);
+    out.runs += one.runs;
+    out.signals += one.signals;
+    out.stored_bytes += one.stored_bytes;
+  }
+  t.commit();
   return out;
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 /// @file
-/// Runs of a spec: status, metrics (JSON) and the archived time histories (float64 BLOBs, one
-/// row per signal). A run's result and all its signals are committed in one transaction.
+/// Runs of a spec: status, metrics (JSON) and the archived time histories (one row per signal,
+/// compressed losslessly: signal_codec.hpp). A run's result and all its signals are committed
+/// in one transaction. Retention deletes a run's signals and keeps the run and its metrics.
 /// Not RT-safe: the server writes here from its job thread after the loop has finished.
 
 #include <cstdint>
@@ -26,6 +27,7 @@ struct NewRun {
 
 struct RunRecord {
   std::int64_t id = 0;
+  std::string table_name;  ///< the shake table that ran it
   std::int64_t spec_id = 0;
   std::optional<std::int64_t> identification_id;
   RunStatus status = RunStatus::kQueued;
@@ -38,8 +40,9 @@ struct RunRecord {
   std::optional<std::string> metrics;  ///< JSON
   std::optional<std::string> abort_reason;
   std::optional<std::string> abort_detail;
-  std::optional<double> abort_time_s;  ///< run time of the abort [s]
-  std::optional<std::string> error;    ///< failure message or interruption reason
+  std::optional<double> abort_time_s;             ///< run time of the abort [s]
+  std::optional<std::string> error;               ///< failure message or interruption reason
+  std::optional<std::string> signals_deleted_at;  ///< set when retention removed the signals
 };
 
 /// One archived time history: samples at constant step dt_s [s] from t = 0.
@@ -54,6 +57,15 @@ struct SignalInfo {
   std::string name;
   double dt_s = 0.0;
   std::int64_t samples = 0;
+  std::string codec;              ///< signal_codec.hpp name
+  std::int64_t stored_bytes = 0;  ///< bytes of the encoded samples (8 * samples uncompressed)
+};
+
+/// What a deletion of signals freed.
+struct SignalsRemoved {
+  std::int64_t runs = 0;
+  std::int64_t signals = 0;
+  std::int64_t stored_bytes = 0;
 };
 
 /// The outcome passed to finish(). status must be completed, aborted or failed.
@@ -70,13 +82,17 @@ struct RunResult {
 struct RunFilter {
   std::optional<std::int64_t> spec_id;
   std::optional<RunStatus> status;
+  TableSelector table;  ///< records.hpp: "" this table, "*" all, or a name
 };
 
+/// Runs of every table; this repository creates and changes those of `table` (this server's
+/// shake table) only: a change to another table's run throws ForeignTable.
 class RunRepository {
  public:
-  explicit RunRepository(Database& db) : db_(db) {}
+  RunRepository(Database& db, const std::string& table) : db_(db), table_(table) {}
 
-  /// A new run, status queued. NotFound for a missing spec or identification.
+  /// A new run of this table, status queued. NotFound for a missing spec or identification,
+  /// ForeignTable for another table's (a run uses this table's spec and hydraulics).
   std::int64_t insert(const NewRun& run);
   /// queued -> running. NotFound / Conflict.
   void mark_running(std::int64_t id, const std::string& started_at);
@@ -94,12 +110,21 @@ class RunRepository {
   /// The named signals in the order asked (all, by name, when `names` is empty); names not
   /// stored are left out.
   std::vector<Signal> get_signals(std::int64_t id, std::span<const std::string> names = {});
-  /// Names, steps and lengths of the stored signals, by name.
+  /// Names, steps, lengths and stored sizes of the stored signals, by name.
   std::vector<SignalInfo> signal_info(std::int64_t id);
 
+  /// Retention: deletes the signals of a finished run of this table and stamps
+  /// signals_deleted_at = `at`; the run, its metrics and status stay. A second call frees
+  /// nothing (runs = 0). NotFound / ForeignTable; Conflict while the run is queued or running.
+  SignalsRemoved remove_signals(std::int64_t id, const std::string& at);
+  /// Retention: remove_signals() for every run of this table finished before `cutoff` (RFC
+  /// 3339) and not yet pruned. `keep_approved`: keep the runs made with this table's currently
+  /// approved identification. One transaction.
+  SignalsRemoved prune(const std::string& cutoff, bool keep_approved, const std::string& at);
+
  private:
-  RunStatus status_of(std::int64_t id);  // NotFound when missing
   Database& db_;
+  const std::string& table_;
 };
 
 }  // namespace shakelab::storage

@@ -25,6 +25,7 @@ struct NewSpec {
 
 struct SpecRecord {
   std::int64_t id = 0;
+  std::string table_name;  ///< the shake table (server) that created it
   std::string name;
   std::string created_at;
   std::string created_by;
@@ -39,21 +40,26 @@ enum class SpecFields { kFull, kSummary };
 
 enum class DeleteResult { kDeleted, kNotFound, kInUse };
 
+/// Specs of the archive; new ones belong to `table` (this server's shake table).
 class SpecRepository {
  public:
-  explicit SpecRepository(Database& db) : db_(db) {}
+  SpecRepository(Database& db, const std::string& table) : db_(db), table_(table) {}
 
   /// Returns the new id.
   std::int64_t insert(const NewSpec& spec);
+  /// Any table's spec.
   std::optional<SpecRecord> get(std::int64_t id);
-  /// Newest first.
-  std::vector<SpecRecord> list(const Page& page, SpecFields fields = SpecFields::kFull);
-  std::int64_t count();
+  /// Newest first, of the selected table(s) (records.hpp: "" own, "*" all, or a name).
+  std::vector<SpecRecord> list(const Page& page, SpecFields fields = SpecFields::kFull,
+                               const TableSelector& table = {});
+  std::int64_t count(const TableSelector& table = {});
   /// kInUse when any run references the spec (enforced by the foreign key, ON DELETE RESTRICT).
+  /// ForeignTable for another table's spec.
   DeleteResult remove(std::int64_t id);
 
  private:
   Database& db_;
+  const std::string& table_;
 };
 
 }  // namespace shakelab::storage

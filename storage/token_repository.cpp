@@ -29,13 +29,13 @@ std::int64_t TokenRepository::insert(const NewToken& token) {
                                 std::to_string(token.hash_hex.size()) + " characters");
   }
   auto lock = db_.lock();
-  auto s = db_.prepare("INSERT INTO api_tokens (name, role, hash, created_at) VALUES (?, ?, ?, ?)");
-  s.bind(1, token.name)
+  auto s = db_.prepare(
+      "INSERT INTO api_tokens (name, role, hash, created_at) VALUES (?, ?, ?, ?) RETURNING id");
+  return s.bind(1, token.name)
       .bind(2, to_string(token.role))
       .bind(3, token.hash_hex)
       .bind(4, token.created_at)
-      .run();
-  return db_.last_insert_rowid();
+      .run_returning_id();
 }
 
 std::vector<TokenRecord> TokenRepository::list() {

@@ -3,12 +3,16 @@
 #include <gtest/gtest.h>
 
 #include "storage/archive.hpp"
+#include "storage_test_support.hpp"
 
 namespace shakelab::storage {
 namespace {
 
-TEST(AuditRepository, AppendAndList) {
-  Archive archive(":memory:");
+class AuditRepositoryTest : public testing::BackendTest {};
+SHAKELAB_BOTH_BACKENDS(AuditRepositoryTest);
+
+TEST_P(AuditRepositoryTest, AppendAndList) {
+  Archive archive(private_url());
   auto& audit = archive.audit();
   const AuditEntry first{
       0, "2026-12-14T10:00:00.000Z", "alice", "operator", "POST /api/v1/specs", "specs/1", 201, ""};

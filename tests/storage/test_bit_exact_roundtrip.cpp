@@ -18,6 +18,9 @@
 namespace shakelab::storage {
 namespace {
 
+class BitExactRoundTrip : public testing::BackendTest {};
+SHAKELAB_BOTH_BACKENDS(BitExactRoundTrip);
+
 using Lim = std::numeric_limits<double>;
 
 std::vector<double> edge_values() {
@@ -80,8 +83,8 @@ TEST(BlobEncoding, RejectsTruncatedBlobs) {
   EXPECT_THROW(decode_c128(twenty_four), StorageError);
 }
 
-TEST(BitExactRoundTrip, RunSignals) {
-  Archive archive(":memory:");
+TEST_P(BitExactRoundTrip, RunSignals) {
+  Archive archive(private_url());
   const auto spec = archive.specs().insert(testing::sample_spec());
   const auto run = archive.runs().insert(testing::sample_run(spec));
   archive.runs().mark_running(run, "2026-12-14T10:05:01.000Z");
@@ -102,8 +105,8 @@ TEST(BitExactRoundTrip, RunSignals) {
   expect_same_bits(back[2].samples, ramp);
 }
 
-TEST(BitExactRoundTrip, IdentificationSpectra) {
-  Archive archive(":memory:");
+TEST_P(BitExactRoundTrip, IdentificationSpectra) {
+  Archive archive(private_url());
   auto& repo = archive.identifications();
   const auto id = repo.insert({"{}", "2026-12-14T09:00:00.000Z", "carol"});
   repo.mark_running(id, "2026-12-14T09:00:01.000Z");

@@ -1,5 +1,6 @@
 // Crash recovery: a child process writes running jobs and dies (_exit) in the middle of a
-// run's finishing transaction; the parent reopens the file, marks what was left running or
+// run's finishing transaction (an SQLite file, or a PostgreSQL connection that drops); the
+// parent reopens the archive, marks what was left running or
 // queued as interrupted, and finds a consistent database with none of the half-written result.
 
 #include <gtest/gtest.h>
@@ -50,9 +51,11 @@ constexpr int kDiedMidWrite = 42;
   }
 }
 
-TEST(CrashRecovery, InterruptedAfterProcessDiesMidWrite) {
-  testing::TempDir dir;
-  const auto path = dir.file("shakelab.db");
+class CrashRecovery : public testing::BackendTest {};
+SHAKELAB_BOTH_BACKENDS(CrashRecovery);
+
+TEST_P(CrashRecovery, InterruptedAfterProcessDiesMidWrite) {
+  const auto path = url();
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) child_writes_then_dies(path);

@@ -10,8 +10,11 @@
 namespace shakelab::storage {
 namespace {
 
-TEST(IdentificationRepository, LifecycleRoundTrip) {
-  Archive archive(":memory:");
+class IdentificationRepositoryTest : public testing::BackendTest {};
+SHAKELAB_BOTH_BACKENDS(IdentificationRepositoryTest);
+
+TEST_P(IdentificationRepositoryTest, LifecycleRoundTrip) {
+  Archive archive(private_url());
   auto& repo = archive.identifications();
   const auto id = repo.insert({R"({"blocks":16})", "2026-12-14T09:00:00.000Z", "carol"});
   auto rec = repo.get(id);
@@ -49,8 +52,8 @@ TEST(IdentificationRepository, LifecycleRoundTrip) {
   EXPECT_EQ(listed[0].id, failed);  // newest first
 }
 
-TEST(IdentificationRepository, TransitionsAreGuarded) {
-  Archive archive(":memory:");
+TEST_P(IdentificationRepositoryTest, TransitionsAreGuarded) {
+  Archive archive(private_url());
   auto& repo = archive.identifications();
   const auto id = repo.insert({"{}", "t0", "carol"});
   EXPECT_THROW(repo.complete(id, {"t1", "{}", "{}", {}}), Conflict);  // not running yet
@@ -62,8 +65,8 @@ TEST(IdentificationRepository, TransitionsAreGuarded) {
   EXPECT_THROW(repo.mark_running(id + 100, "t"), NotFound);
 }
 
-TEST(IdentificationRepository, CompleteIsAtomic) {
-  Archive archive(":memory:");
+TEST_P(IdentificationRepositoryTest, CompleteIsAtomic) {
+  Archive archive(private_url());
   auto& repo = archive.identifications();
   const auto id = repo.insert({"{}", "t0", "carol"});
   repo.mark_running(id, "t1");
@@ -80,8 +83,8 @@ TEST(IdentificationRepository, CompleteIsAtomic) {
   EXPECT_TRUE(spectra.complex.empty());
 }
 
-TEST(IdentificationRepository, ApprovalSupersedesAndKeepsHistory) {
-  Archive archive(":memory:");
+TEST_P(IdentificationRepositoryTest, ApprovalSupersedesAndKeepsHistory) {
+  Archive archive(private_url());
   auto& repo = archive.identifications();
   EXPECT_FALSE(repo.approved_id().has_value());
   const auto first = testing::completed_identification(repo, "2026-12-14T09:05:00.000Z");
@@ -116,8 +119,8 @@ TEST(IdentificationRepository, ApprovalSupersedesAndKeepsHistory) {
   EXPECT_EQ(repo.approval_history().size(), 3u);
 }
 
-TEST(IdentificationRepository, OnlyCompletedCanBeApproved) {
-  Archive archive(":memory:");
+TEST_P(IdentificationRepositoryTest, OnlyCompletedCanBeApproved) {
+  Archive archive(private_url());
   auto& repo = archive.identifications();
   const auto queued = repo.insert({"{}", "t0", "carol"});
   EXPECT_THROW(repo.approve(queued, "erin", "t1"), Conflict);

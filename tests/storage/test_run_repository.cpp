@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
+
 #include "storage/archive.hpp"
 #include "storage/errors.hpp"
 #include "storage_test_support.hpp"
@@ -10,19 +12,24 @@
 namespace shakelab::storage {
 namespace {
 
-class RunRepositoryTest : public ::testing::Test {
+class RunRepositoryTest : public testing::BackendTest {
  protected:
   void SetUp() override {
-    spec_ = archive_.specs().insert(testing::sample_spec());
-    ident_ = testing::completed_identification(archive_.identifications(), "t");
+    BackendTest::SetUp();
+    if (IsSkipped()) return;
+    archive_ptr_ = std::make_unique<Archive>(private_url());
+    spec_ = archive().specs().insert(testing::sample_spec());
+    ident_ = testing::completed_identification(archive().identifications(), "t");
   }
-  Archive archive_{":memory:"};
+  Archive& archive() { return *archive_ptr_; }
+  std::unique_ptr<Archive> archive_ptr_;
   std::int64_t spec_ = 0;
   std::int64_t ident_ = 0;
 };
+SHAKELAB_BOTH_BACKENDS(RunRepositoryTest);
 
-TEST_F(RunRepositoryTest, RoundTrip) {
-  auto& runs = archive_.runs();
+TEST_P(RunRepositoryTest, RoundTrip) {
+  auto& runs = archive().runs();
   const NewRun in = testing::sample_run(spec_, ident_);
   const auto id = runs.insert(in);
   auto rec = runs.get(id);
@@ -55,15 +62,15 @@ TEST_F(RunRepositoryTest, RoundTrip) {
   EXPECT_FALSE(runs.get(open_loop)->identification_id.has_value());
 }
 
-TEST_F(RunRepositoryTest, InsertRefusesMissingReferences) {
-  EXPECT_THROW(archive_.runs().insert(testing::sample_run(spec_ + 100)), NotFound);
-  EXPECT_THROW(archive_.runs().insert(testing::sample_run(spec_, ident_ + 100)), NotFound);
-  EXPECT_EQ(archive_.runs().count(), 0);
+TEST_P(RunRepositoryTest, InsertRefusesMissingReferences) {
+  EXPECT_THROW(archive().runs().insert(testing::sample_run(spec_ + 100)), NotFound);
+  EXPECT_THROW(archive().runs().insert(testing::sample_run(spec_, ident_ + 100)), NotFound);
+  EXPECT_EQ(archive().runs().count(), 0);
 }
 
-TEST_F(RunRepositoryTest, ListFiltersBySpecAndStatus) {
-  auto& runs = archive_.runs();
-  const auto other = archive_.specs().insert(testing::sample_spec("other"));
+TEST_P(RunRepositoryTest, ListFiltersBySpecAndStatus) {
+  auto& runs = archive().runs();
+  const auto other = archive().specs().insert(testing::sample_spec("other"));
   const auto r1 = runs.insert(testing::sample_run(spec_));
   const auto r2 = runs.insert(testing::sample_run(other));
   const auto r3 = runs.insert(testing::sample_run(spec_));
@@ -88,8 +95,8 @@ TEST_F(RunRepositoryTest, ListFiltersBySpecAndStatus) {
   EXPECT_EQ(page[0].id, r2);
 }
 
-TEST_F(RunRepositoryTest, TransitionsAreGuarded) {
-  auto& runs = archive_.runs();
+TEST_P(RunRepositoryTest, TransitionsAreGuarded) {
+  auto& runs = archive().runs();
   const auto id = runs.insert(testing::sample_run(spec_));
   runs.mark_running(id, "t1");
   EXPECT_THROW(runs.mark_running(id, "t2"), Conflict);
@@ -107,8 +114,8 @@ TEST_F(RunRepositoryTest, TransitionsAreGuarded) {
                std::invalid_argument);
 }
 
-TEST_F(RunRepositoryTest, SignalsByNameInRequestedOrder) {
-  auto& runs = archive_.runs();
+TEST_P(RunRepositoryTest, SignalsByNameInRequestedOrder) {
+  auto& runs = archive().runs();
   const auto id = runs.insert(testing::sample_run(spec_));
   const std::vector<Signal> signals{
       {"aref", 1e-4, {1, 2, 3}}, {"a", 1e-4, {4, 5, 6}}, {"u", 1e-4, {7, 8, 9}}};
@@ -129,8 +136,8 @@ TEST_F(RunRepositoryTest, SignalsByNameInRequestedOrder) {
   EXPECT_EQ(info[0].dt_s, 1e-4);
 }
 
-TEST_F(RunRepositoryTest, FinishIsAtomic) {
-  auto& runs = archive_.runs();
+TEST_P(RunRepositoryTest, FinishIsAtomic) {
+  auto& runs = archive().runs();
   const auto id = runs.insert(testing::sample_run(spec_, ident_));
   runs.mark_running(id, "t1");
   // The third signal repeats a name: the (run_id, name) primary key fails mid-transaction,
@@ -146,7 +153,7 @@ TEST_F(RunRepositoryTest, FinishIsAtomic) {
   EXPECT_FALSE(rec->finished_at.has_value());
   EXPECT_FALSE(rec->metrics.has_value());
   EXPECT_TRUE(runs.get_signals(id).empty());
-  EXPECT_FALSE(archive_.database().in_transaction());
+  EXPECT_FALSE(archive().database().in_transaction());
 
   // The run can still be finished properly afterwards.
   const std::vector<Signal> good{{"aref", 1e-4, {1, 2}}, {"a", 1e-4, {3, 4}}};

@@ -10,8 +10,11 @@
 namespace shakelab::storage {
 namespace {
 
-TEST(SpecRepository, RoundTrip) {
-  Archive archive(":memory:");
+class SpecRepositoryTest : public testing::BackendTest {};
+SHAKELAB_BOTH_BACKENDS(SpecRepositoryTest);
+
+TEST_P(SpecRepositoryTest, RoundTrip) {
+  Archive archive(private_url());
   const NewSpec spec = testing::sample_spec("sweep-1");
   const auto id = archive.specs().insert(spec);
   EXPECT_GT(id, 0);
@@ -28,8 +31,8 @@ TEST(SpecRepository, RoundTrip) {
   EXPECT_FALSE(archive.specs().get(id + 1).has_value());
 }
 
-TEST(SpecRepository, ListsNewestFirstWithPaginationAndCount) {
-  Archive archive(":memory:");
+TEST_P(SpecRepositoryTest, ListsNewestFirstWithPaginationAndCount) {
+  Archive archive(private_url());
   for (int i = 0; i < 5; ++i)
     archive.specs().insert(testing::sample_spec(std::string("s").append(std::to_string(i))));
   EXPECT_EQ(archive.specs().count(), 5);
@@ -49,8 +52,8 @@ TEST(SpecRepository, ListsNewestFirstWithPaginationAndCount) {
   EXPECT_THROW(archive.specs().list({-1, 0}), std::invalid_argument);
 }
 
-TEST(SpecRepository, DeleteRefusedWhileARunUsesIt) {
-  Archive archive(":memory:");
+TEST_P(SpecRepositoryTest, DeleteRefusedWhileARunUsesIt) {
+  Archive archive(private_url());
   const auto used = archive.specs().insert(testing::sample_spec("used"));
   const auto unused = archive.specs().insert(testing::sample_spec("unused"));
   archive.runs().insert(testing::sample_run(used));

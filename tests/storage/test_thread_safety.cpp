@@ -12,9 +12,12 @@
 namespace shakelab::storage {
 namespace {
 
-TEST(ThreadSafety, ConcurrentWritersAndReaders) {
+class ThreadSafety : public testing::BackendTest {};
+SHAKELAB_BOTH_BACKENDS(ThreadSafety);
+
+TEST_P(ThreadSafety, ConcurrentWritersAndReaders) {
   // In memory: the mutex is the subject here, not durability (a file pays an fsync per commit).
-  Archive archive(":memory:");
+  Archive archive(private_url());
   const auto spec = archive.specs().insert(testing::sample_spec());
   constexpr int kThreads = 4;
   constexpr int kPerThread = 50;

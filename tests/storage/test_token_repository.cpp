@@ -6,14 +6,18 @@
 
 #include "storage/archive.hpp"
 #include "storage/errors.hpp"
+#include "storage_test_support.hpp"
 
 namespace shakelab::storage {
 namespace {
 
+class TokenRepositoryTest : public testing::BackendTest {};
+SHAKELAB_BOTH_BACKENDS(TokenRepositoryTest);
+
 std::string hash_of(char c) { return std::string(64, c); }
 
-TEST(TokenRepository, InsertListFindRevoke) {
-  Archive archive(":memory:");
+TEST_P(TokenRepositoryTest, InsertListFindRevoke) {
+  Archive archive(private_url());
   auto& tokens = archive.tokens();
   EXPECT_EQ(tokens.count_active(), 0);
   const auto eng = tokens.insert({"first-start", Role::kEngineer, hash_of('a'), "t0"});
@@ -43,8 +47,8 @@ TEST(TokenRepository, InsertListFindRevoke) {
   EXPECT_EQ(tokens.list()[1].revoked_at, "t2");
 }
 
-TEST(TokenRepository, RejectsBadAndDuplicateHashes) {
-  Archive archive(":memory:");
+TEST_P(TokenRepositoryTest, RejectsBadAndDuplicateHashes) {
+  Archive archive(private_url());
   auto& tokens = archive.tokens();
   EXPECT_THROW(tokens.insert({"short", Role::kViewer, "abc", "t"}), std::invalid_argument);
   EXPECT_THROW(tokens.insert({"upper", Role::kViewer, hash_of('A'), "t"}), std::invalid_argument);
