@@ -21,6 +21,9 @@ int main(int argc, char** argv) {
       "  shakelab serve --port 9090 --data-dir /tmp/lab --pace realtime --log-level debug\n"
       "  shakelab reproduce --out out/reproduce --seeds 3\n"
       "  shakelab token create --role operator --name campaign-bot --data-dir data\n"
+      "  shakelab archive prune --older-than 365 --keep-approved\n"
+      "  shakelab archive copy --from sqlite:///srv/lab/shakelab.db --to "
+      "postgresql://shakelab@db:5432/shakelab\n"
       "  shakelab version");
 
   ServeOptions serve;
@@ -35,6 +38,11 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   s->add_option("--pace", serve.pace, "fast (simulated time only) | realtime (10 kHz wall clock)")
       ->check(CLI::IsMember({"fast", "realtime"}));
+  s->add_option("--archive", serve.archive,
+                "Archive URL: sqlite:///PATH (default DATA_DIR/shakelab.db) or "
+                "postgresql://USER@HOST:PORT/DB, password from PGPASSFILE or ~/.pgpass");
+  s->add_option("--table-name", serve.table_name,
+                "This table's name in a shared archive (default table-1)");
   s->add_option("--port-file", serve.port_file,
                 "Write the port actually bound to this file (for tests using --port 0)");
   s->footer(
@@ -57,6 +65,36 @@ int main(int argc, char** argv) {
   t->require_subcommand(1);
   tc->footer("Example:\n  shakelab token create --role operator --name campaign-bot");
 
+  ArchiveOptions arc;
+  auto* ar = app.add_subcommand("archive", "Retention and migration of the archive.");
+  auto* ap = ar->add_subcommand(
+      "prune",
+      "Delete the signals of this table's runs finished more than DAYS ago (the runs, "
+      "their metrics and the audit trail stay).");
+  ap->add_option("--older-than", arc.older_than_days, "Age in days")
+      ->required()
+      ->check(CLI::Range(0, 36500));
+  ap->add_flag("--keep-approved", arc.keep_approved,
+               "Keep the runs made with the table's currently approved identification");
+  ap->add_option("--config", arc.config_file, "Configuration file (server.archive, table.name)")
+      ->check(CLI::ExistingFile);
+  ap->add_option("--archive", arc.archive,
+                 "sqlite:///PATH or postgresql://USER@HOST:PORT/DB (password: PGPASSFILE)");
+  ap->add_option("--data-dir", arc.data_dir, "Data directory of an SQLite archive");
+  ap->add_option("--table-name", arc.table_name, "The table whose runs to prune");
+  ap->footer(
+      "Example:\n  shakelab archive prune --older-than 365 --keep-approved "
+      "--config /etc/shakelab.jsonc");
+  auto* acp = ar->add_subcommand(
+      "copy",
+      "Copy a whole archive into an empty one (SQLite <-> PostgreSQL), verified by row "
+      "counts and SHA-256 checksums of every table.");
+  acp->add_option("--from", arc.from, "Source archive URL")->required();
+  acp->add_option("--to", arc.to, "Destination archive URL (must be empty)")->required();
+  acp->footer(
+      "Example:\n  shakelab archive copy --from sqlite:///srv/lab/data/shakelab.db "
+      "--to postgresql://shakelab@db.lab:5432/shakelab");
+  ar->require_subcommand(1);
   app.add_subcommand("version", "Print the version.");
 
   try {
@@ -68,6 +106,8 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("serve")) return run_serve(serve);
     if (app.got_subcommand("reproduce")) return reproduce();
     if (app.got_subcommand("token")) return run_token_create(tok);
+    if (ap->parsed()) return run_archive_prune(arc);
+    if (acp->parsed()) return run_archive_copy(arc);
     if (app.got_subcommand("version")) {
       std::cout << "shakelab " << SHAKELAB_VERSION << "\n";
       return 0;

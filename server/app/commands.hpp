@@ -17,6 +17,8 @@ struct ServeOptions {
   std::optional<std::string> data_dir;
   std::optional<std::string> log_level;
   std::optional<std::string> pace;
+  std::optional<std::string> archive;     ///< overrides server.archive
+  std::optional<std::string> table_name;  ///< overrides table.name
   std::string port_file;
 };
 
@@ -27,10 +29,26 @@ struct TokenOptions {
   std::string config_file;
 };
 
+struct ArchiveOptions {
+  std::string config_file;
+  std::optional<std::string> data_dir;
+  std::optional<std::string> archive;     ///< URL, overrides server.archive
+  std::optional<std::string> table_name;  ///< overrides table.name
+  int older_than_days = 0;
+  bool keep_approved = false;
+  std::string from, to;  ///< copy
+};
+
+struct Config;
+/// The archive URL a command uses: the flag, else server.archive, else sqlite DATA_DIR/shakelab.db.
+std::string archive_url_of(const Config& cfg, const std::optional<std::string>& flag);
+
 /// Adds `reproduce` with its options; the returned callable runs it after parsing.
 std::function<int()> add_reproduce_subcommand(CLI::App& app);
 
 int run_serve(const ServeOptions& opts);
 int run_token_create(const TokenOptions& opts);
+int run_archive_prune(const ArchiveOptions& opts);
+int run_archive_copy(const ArchiveOptions& opts);
 
 }  // namespace shakelab::server

@@ -13,6 +13,7 @@
 #include "server/app/commands.hpp"
 #include "server/app/service.hpp"
 #include "server/config/config.hpp"
+#include "storage/records.hpp"
 
 namespace shakelab::server {
 namespace fs = std::filesystem;
@@ -29,6 +30,11 @@ int run_serve(const ServeOptions& o) {
   if (o.port) cfg.server.port = *o.port;
   if (o.log_level) cfg.server.log_level = *o.log_level;
   if (o.pace) cfg.server.pace = *o.pace;
+  if (o.archive) cfg.server.archive = *o.archive;
+  if (o.table_name) {
+    storage::validate_table_name(*o.table_name);
+    cfg.table.name = *o.table_name;
+  }
   validate_config(cfg);
 
   spdlog::set_level(spdlog::level::from_str(cfg.server.log_level));

@@ -1,4 +1,5 @@
 #include "server/app/service.hpp"
+#include "server/app/commands.hpp"
 
 #include <sys/stat.h>
 
@@ -158,8 +159,12 @@ Service::~Service() { stop(); }
 void Service::start() {
   auto& m = *impl_;
   fs::create_directories(m.cfg.server.data_dir);
-  m.db_path = fs::absolute(fs::path(m.cfg.server.data_dir) / "shakelab.db").string();
-  m.archive = std::make_unique<storage::Archive>(m.db_path);
+  m.db_path = archive_url_of(m.cfg, std::nullopt);
+  m.archive = std::make_unique<storage::Archive>(m.db_path, m.cfg.table.name);
+  // Before recovery: a second server under this table's name would take the first one's
+  // running jobs for interrupted.
+  m.archive->claim_table();
+  spdlog::info("archive {} as table '{}'", m.db_path, m.cfg.table.name);
   const auto recovered = m.archive->mark_interrupted_on_startup(
       "the server stopped while this job was queued or running");
   if (recovered.total() > 0)

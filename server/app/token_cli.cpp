@@ -13,8 +13,8 @@ int run_token_create(const TokenOptions& o) {
   Config cfg = o.config_file.empty() ? Config{} : load_config(o.config_file);
   if (o.data_dir) cfg.server.data_dir = *o.data_dir;
   fs::create_directories(cfg.server.data_dir);
-  const auto db = (fs::path(cfg.server.data_dir) / "shakelab.db").string();
-  storage::Archive archive(db);
+  const auto db = archive_url_of(cfg, std::nullopt);
+  storage::Archive archive(db, cfg.table.name);
   const std::string token = generate_token();
   const auto id = archive.tokens().insert(
       {o.name, storage::parse_role(o.role), hash_token(token), storage::now_rfc3339()});

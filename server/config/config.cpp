@@ -1,5 +1,7 @@
 #include "server/config/config.hpp"
 
+#include "storage/records.hpp"
+
 #include "engine/plant/plant_state.hpp"
 
 #include <fstream>
@@ -105,6 +107,7 @@ void read_server(Section s, ServerSettings& c) {
   s.get("bind", c.bind);
   s.get("port", c.port);
   s.get("data_dir", c.data_dir);
+  s.get("archive", c.archive);
   s.get("log_level", c.log_level);
   s.get("pace", c.pace);
   s.get("body_limit_bytes", c.body_limit_bytes);
@@ -117,6 +120,16 @@ void read_server(Section s, ServerSettings& c) {
   static const std::set<std::string> levels{"trace", "debug", "info", "warn", "error", "off"};
   if (!levels.count(c.log_level)) s.fail(s.name("log_level"), "unknown level " + c.log_level);
   if (c.body_limit_bytes < 1024) s.fail(s.name("body_limit_bytes"), "must be at least 1024");
+}
+
+void read_table(Section s, TableSettings& t) {
+  s.get("name", t.name);
+  s.finish();
+  try {
+    storage::validate_table_name(t.name);
+  } catch (const std::invalid_argument& e) {
+    s.fail(s.name("name"), e.what());
+  }
 }
 
 void read_plant(Section s, plant::PlantParams& p) {
@@ -266,6 +279,7 @@ Config load_config(const std::string& path) {
   c.source_file = path;
   Section top(doc, "", path);
   if (top.has("server")) read_server(top.child("server"), c.server);
+  if (top.has("table")) read_table(top.child("table"), c.table);
   if (top.has("plant")) read_plant(top.child("plant"), c.plant);
   if (top.has("identification")) read_identification(top.child("identification"), c.identification);
   if (top.has("controller")) read_controller(top.child("controller"), c.controller);

@@ -14,12 +14,21 @@ struct ServerSettings {
   std::string bind = "127.0.0.1";
   int port = 8080;
   std::string data_dir = "data";
+  /// The archive: "" = sqlite DATA_DIR/shakelab.db; sqlite:///PATH; or
+  /// postgresql://USER@HOST:PORT/DB (password from PGPASSFILE / ~/.pgpass, never here).
+  std::string archive;
   std::string log_level = "info";
   std::string pace = "fast";  ///< fast | realtime
   std::size_t body_limit_bytes = 32u << 20;
   double request_timeout_s = 30.0;
   std::vector<std::string> allowed_origins{"http://127.0.0.1:8080", "http://localhost:8080"};
   std::string web_root;  ///< web monitor files; "" = the source tree's clients/web
+};
+
+/// The shake table this server drives: its name is stamped on every record it archives, so
+/// several servers can share one archive (storage/archive.hpp).
+struct TableSettings {
+  std::string name = "table-1";  ///< 1..64 of A-Z a-z 0-9 . _ -
 };
 
 struct ControllerDefaults {
@@ -50,6 +59,7 @@ struct TelemetrySettings {
 
 struct Config {
   ServerSettings server;
+  TableSettings table;
   plant::PlantParams plant;
   sysid::IdentificationSettings identification;
   ControllerDefaults controller;

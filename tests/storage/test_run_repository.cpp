@@ -80,12 +80,12 @@ TEST_P(RunRepositoryTest, ListFiltersBySpecAndStatus) {
               {});
 
   EXPECT_EQ(runs.count(), 3);
-  EXPECT_EQ(runs.count({spec_, std::nullopt}), 2);
-  EXPECT_EQ(runs.count({other, std::nullopt}), 1);
-  EXPECT_EQ(runs.count({spec_, RunStatus::kQueued}), 1);
-  EXPECT_EQ(runs.count({std::nullopt, RunStatus::kFailed}), 1);
+  EXPECT_EQ(runs.count({spec_, std::nullopt, ""}), 2);
+  EXPECT_EQ(runs.count({other, std::nullopt, ""}), 1);
+  EXPECT_EQ(runs.count({spec_, RunStatus::kQueued, ""}), 1);
+  EXPECT_EQ(runs.count({std::nullopt, RunStatus::kFailed, ""}), 1);
 
-  const auto of_spec = runs.list({spec_, std::nullopt}, {10, 0});
+  const auto of_spec = runs.list({spec_, std::nullopt, ""}, {10, 0});
   ASSERT_EQ(of_spec.size(), 2u);
   EXPECT_EQ(of_spec[0].id, r3);
   EXPECT_EQ(of_spec[1].id, r1);

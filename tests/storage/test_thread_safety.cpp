@@ -36,7 +36,7 @@ TEST_P(ThreadSafety, ConcurrentWritersAndReaders) {
   }
   for (auto& th : threads) th.join();
   EXPECT_EQ(archive.audit().count(), kThreads * kPerThread);
-  EXPECT_EQ(archive.runs().count({spec, RunStatus::kCompleted}), kThreads * kPerThread);
+  EXPECT_EQ(archive.runs().count({spec, RunStatus::kCompleted, ""}), kThreads * kPerThread);
   auto lock = archive.database().lock();
   auto s = archive.database().prepare("SELECT count(*) FROM run_signals");
   s.step();
