@@ -3,8 +3,10 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <set>
 
 #include "api/problem.hpp"
+#include "api/utf8.hpp"
 
 namespace shakelab::api {
 namespace {
@@ -79,43 +81,120 @@ I integer_of(const json& v, std::string_view pointer) {
   return static_cast<I>(d);
 }
 
-// Rewrites bare NaN / Infinity / -Infinity outside strings into quoted strings.
-std::string quote_non_finite(std::string_view body, bool& changed) {
-  std::string out;
-  out.reserve(body.size() + 16);
-  bool in_string = false;
-  changed = false;
-  for (std::size_t i = 0; i < body.size(); ++i) {
-    const char c = body[i];
-    if (in_string) {
-      out.push_back(c);
-      if (c == '\\' && i + 1 < body.size()) {
-        out.push_back(body[++i]);
-      } else if (c == '"') {
-        in_string = false;
-      }
-      continue;
-    }
-    if (c == '"') {
-      in_string = true;
-      out.push_back(c);
-      continue;
-    }
-    for (std::string_view tok :
-         {std::string_view("-Infinity"), std::string_view("Infinity"), std::string_view("NaN")}) {
-      if (body.substr(i, tok.size()) == tok) {
-        out += '"';
-        out += tok;
-        out += '"';
-        i += tok.size() - 1;
-        changed = true;
-        goto next;
-      }
-    }
-    out.push_back(c);
-  next:;
+/// Builds the DOM like nlohmann's own SAX DOM parser while keeping the JSON Pointer of the
+/// value being read, so that every error (a number that overflows a double, a bare NaN, an
+/// ill-formed UTF-8 string, a duplicate key, nesting too deep) names its field.
+class PointerSax {
+ public:
+  explicit PointerSax(json& root) : dom_(root, false) {}
+
+  bool null() { return leaf() && dom_.null(); }
+  bool boolean(bool v) { return leaf() && dom_.boolean(v); }
+  bool number_integer(json::number_integer_t v) { return leaf() && dom_.number_integer(v); }
+  bool number_unsigned(json::number_unsigned_t v) { return leaf() && dom_.number_unsigned(v); }
+  bool number_float(json::number_float_t v, const json::string_t& s) {
+    return leaf() && dom_.number_float(v, s);
   }
-  return out;
+  bool string(json::string_t& v) { return leaf() && dom_.string(v); }
+  bool binary(json::binary_t& v) { return leaf() && dom_.binary(v); }
+  bool start_object(std::size_t n) { return open(false) && dom_.start_object(n); }
+  bool start_array(std::size_t n) { return open(true) && dom_.start_array(n); }
+  bool end_object() { return close() && dom_.end_object(); }
+  bool end_array() { return close() && dom_.end_array(); }
+  bool key(json::string_t& k) {
+    Frame& f = frames_.back();
+    f.key = k;
+    f.awaiting_key = false;
+    if (!f.keys.insert(k).second) {
+      error_ = validation(pointer(), pointer() + ": the key is given twice");
+      return false;
+    }
+    return dom_.key(k);
+  }
+  bool parse_error(std::size_t position, const std::string& last_token,
+                   const nlohmann::detail::exception& ex) {
+    position_ = position;
+    last_token_ = last_token;
+    id_ = ex.id;
+    message_ = ex.what();
+    return false;
+  }
+
+  /// Set when the SAX callbacks themselves refused the document (duplicate key, depth).
+  std::optional<ApiError> error_;
+  std::size_t position_ = 0;
+  std::string last_token_;
+  int id_ = 0;
+  std::string message_;
+
+  /// Pointer of the value being read ("" = the root); of the object when a key is awaited.
+  std::string pointer() const {
+    std::string p;
+    for (const auto& f : frames_) {
+      if (f.array) {
+        p = join_pointer(p, f.index);
+      } else if (!f.awaiting_key) {
+        p = join_pointer(p, f.key);
+      }
+    }
+    return p;
+  }
+  bool awaiting_key() const { return !frames_.empty() && frames_.back().awaiting_key; }
+
+ private:
+  struct Frame {
+    bool array = false;
+    std::size_t index = 0;  ///< arrays: index of the value being read
+    std::string key;        ///< objects: key of the value being read
+    bool awaiting_key = true;
+    std::set<std::string> keys;
+  };
+  static constexpr std::size_t kMaxDepth = 64;
+
+  bool leaf() {
+    done_value();
+    return true;
+  }
+  bool open(bool array) {
+    if (frames_.size() >= kMaxDepth) {
+      error_ =
+          bad_request_at(pointer(), "nesting deeper than " + std::to_string(kMaxDepth) + " levels");
+      return false;
+    }
+    frames_.push_back(Frame{array, 0, {}, !array, {}});
+    return true;
+  }
+  bool close() {
+    frames_.pop_back();
+    done_value();
+    return true;
+  }
+  void done_value() {
+    if (frames_.empty()) return;
+    Frame& f = frames_.back();
+    if (f.array) {
+      ++f.index;
+    } else {
+      f.awaiting_key = true;
+    }
+  }
+  static ApiError bad_request_at(const std::string& field, const std::string& what) {
+    ApiError e = malformed_json(what, 0);
+    e.problem().detail = (field.empty() ? "/" : field) + ": " + what;
+    e.problem().errors.push_back({field.empty() ? "/" : field, e.problem().detail});
+    return e;
+  }
+
+  nlohmann::detail::json_sax_dom_parser<json> dom_;
+  std::vector<Frame> frames_;
+};
+
+bool starts_with_non_finite(std::string_view s) {
+  for (std::string_view tok :
+       {"NaN", "Infinity", "-Infinity", "+Infinity", "-NaN", "nan", "inf", "-inf"}) {
+    if (s.substr(0, tok.size()) == tok) return true;
+  }
+  return false;
 }
 
 }  // namespace
@@ -132,24 +211,36 @@ void throw_required(std::string_view pointer) {
 
 json parse_body(std::string_view body) {
   if (body.find_first_not_of(" \t\r\n") == std::string_view::npos) return json();
-  try {
-    return json::parse(body.begin(), body.end());
-  } catch (const json::parse_error& first) {
-    bool changed = false;
-    const std::string fixed = quote_non_finite(body, changed);
-    if (changed) {
-      try {
-        return json::parse(fixed);
-      } catch (const json::parse_error&) {
-        // Report the error against the original body below.
-      }
-    }
-    // nlohmann's byte is 1-based and points past the offending character.
-    const std::size_t byte = first.byte > 0 ? first.byte - 1 : 0;
-    std::string what = first.what();
-    const auto pos = what.find("syntax error");
-    throw malformed_json(pos == std::string::npos ? what : what.substr(pos), byte);
+  json root;
+  PointerSax sax(root);
+  if (json::sax_parse(body.begin(), body.end(), &sax)) return root;
+  if (sax.error_) throw *sax.error_;
+  std::string field = sax.pointer();
+  if (field.empty()) field = "/";
+  // nlohmann's byte is 1-based and points past the offending character.
+  const std::size_t byte = sax.position_ > 0 ? sax.position_ - 1 : 0;
+  if (sax.id_ == 406) {
+    // A number beyond the range of a double (1e999): well-formed JSON, a value out of range.
+    throw validation(field, field + " = " + printable(sax.last_token_, 64) +
+                                ": the number is out of range (beyond +/-1.8e308)");
   }
+  std::string what = sax.message_;
+  const auto pos = what.find("syntax error");
+  what = pos == std::string::npos ? what : what.substr(pos);
+  // Name the place: the value being read, or the object whose key could not be read.
+  const std::size_t token_start =
+      sax.position_ >= sax.last_token_.size() ? sax.position_ - sax.last_token_.size() : 0;
+  if (starts_with_non_finite(body.substr(std::min(token_start, body.size())))) {
+    what =
+        "bare NaN/Infinity is not JSON (RFC 8259); send a finite number, or leave the field "
+        "out";
+  } else if (what.find("UTF-8") != std::string::npos) {
+    what = (sax.awaiting_key() ? "a key is not valid UTF-8: " : "the string is not valid UTF-8: ") +
+           what;
+  }
+  ApiError e = malformed_json(printable(what, 200), byte);
+  e.problem().errors.push_back({field, field + ": " + printable(what, 200)});
+  throw e;
 }
 
 std::string join_pointer(std::string_view base, std::string_view key) {

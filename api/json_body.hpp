@@ -13,11 +13,13 @@
 
 namespace shakelab::api {
 
-/// Parses a request body. Malformed JSON -> 400 malformed-json with the byte position. An empty
-/// (or all-blank) body parses as `null`, which the readers treat as an empty object.
-/// Bare `NaN`, `Infinity` and `-Infinity` tokens (what Python's json.dumps writes) are not JSON;
-/// they are kept as the strings "NaN"/"Infinity"/"-Infinity" so the validator answers 422
-/// naming the field instead of 400 for the whole body.
+/// Parses a request body. An empty (or all-blank) body parses as `null`, which the readers
+/// treat as an empty object. Every refusal names the field by JSON Pointer in `errors`:
+/// - 400 malformed-json (with the byte offset) for anything that is not JSON, including a bare
+///   `NaN`, `Infinity` or `-Infinity` token (what Python's json.dumps writes), a string or key
+///   that is not valid UTF-8, a key given twice in one object, and nesting deeper than 64;
+/// - 422 validation for a number beyond the range of a double (`1e999`).
+/// Every string of the result is therefore valid UTF-8.
 [[nodiscard]] nlohmann::json parse_body(std::string_view body);
 
 /// "/reference" + "band_hz" -> "/reference/band_hz" (RFC 6901 escaping of ~ and /).

@@ -1,6 +1,5 @@
 #include "api/mapping.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -20,23 +19,6 @@ constexpr double kFullSpoolStroke_m = 1.8e-3;
 template <class T>
 json opt(const std::optional<T>& v) {
   return v ? json(*v) : json(nullptr);
-}
-
-bool parse_int(std::string_view text, std::int64_t& out) {
-  auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
-  return ec == std::errc() && p == text.data() + text.size();
-}
-
-std::vector<std::string> split_csv(std::string_view s) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (start <= s.size()) {
-    std::size_t end = s.find(',', start);
-    if (end == std::string_view::npos) end = s.size();
-    out.emplace_back(s.substr(start, end - start));
-    start = end + 1;
-  }
-  return out;
 }
 
 const std::vector<double>* lookup(const SignalSet& set, const std::string& name) {
@@ -87,40 +69,11 @@ json health_to_json(std::string_view version, std::string_view plant) {
   return {{"status", "ok"}, {"version", version}, {"plant", plant}};
 }
 
-Pagination parse_pagination(std::string_view limit, std::string_view offset) {
-  Pagination p;
-  if (!limit.empty()) {
-    std::int64_t v = 0;
-    if (!parse_int(limit, v) || v < 1 || v > 500) {
-      throw validation("query.limit",
-                       "query.limit = '" + std::string(limit) + "' must be an integer in 1..500");
-    }
-    p.limit = static_cast<int>(v);
-  }
-  if (!offset.empty()) {
-    std::int64_t v = 0;
-    if (!parse_int(offset, v) || v < 0) {
-      throw validation("query.offset",
-                       "query.offset = '" + std::string(offset) + "' must be an integer >= 0");
-    }
-    p.offset = v;
-  }
-  return p;
-}
-
 json list_to_json(json items, std::int64_t total, const Pagination& page) {
   return {{"items", std::move(items)},
           {"total", total},
           {"limit", page.limit},
           {"offset", page.offset}};
-}
-
-std::int64_t parse_id(std::string_view text, std::string_view resource) {
-  std::int64_t v = 0;
-  if (!parse_int(text, v) || v < 1) {
-    throw not_found(std::string(resource) + " '" + std::string(text) + "' does not exist");
-  }
-  return v;
 }
 
 json to_json(const LoopFiguresView& l) {
@@ -271,45 +224,6 @@ json to_json(const RunView& r) {
           {"abort_detail", opt(r.abort_detail)},
           {"abort_time_s", opt(r.abort_time_s)},
           {"error", opt(r.error)}};
-}
-
-const std::vector<std::string>& run_signal_names() {
-  static const std::vector<std::string> kNames = {"aref", "a", "err", "x", "dp", "ysp", "u"};
-  return kNames;
-}
-
-SignalQuery parse_signal_query(std::string_view names, std::string_view decimate,
-                               std::string_view format, const std::vector<std::string>& available) {
-  SignalQuery q;
-  if (names.empty()) {
-    q.names = available;
-  } else {
-    for (auto& n : split_csv(names)) {
-      bool known = n == "t";
-      for (const auto& a : available) known = known || a == n;
-      if (!known) {
-        std::string list = "t";
-        for (const auto& a : available) list += "," + a;
-        throw validation("query.names",
-                         "query.names: unknown signal '" + n + "' (available: " + list + ")");
-      }
-      q.names.push_back(std::move(n));
-    }
-  }
-  if (!decimate.empty()) {
-    std::int64_t v = 0;
-    if (!parse_int(decimate, v) || v < 1 || v > 1'000'000) {
-      throw validation("query.decimate", "query.decimate = '" + std::string(decimate) +
-                                             "' must be an integer in 1..1000000");
-    }
-    q.decimate = static_cast<int>(v);
-  }
-  if (!format.empty() && format != "json" && format != "csv") {
-    throw validation("query.format",
-                     "query.format = '" + std::string(format) + "': expected json or csv");
-  }
-  q.csv = format == "csv";
-  return q;
 }
 
 json signals_to_json(const SignalSet& set, const std::vector<std::string>& names, int decimate) {

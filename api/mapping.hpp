@@ -1,8 +1,8 @@
 #pragma once
 /// @file JSON of the responses the server returns (CONTRACT.md), built from plain view structs
-/// the server fills from storage records and engine objects; query-parameter parsing of the
-/// list and signals routes; telemetry message builders. Not real-time code (the telemetry hub
-/// calls the builders on its own thread, never the loop).
+/// the server fills from storage records and engine objects (the list and signals routes read
+/// their query parameters with api/query.hpp); telemetry message builders. Not real-time code (the
+/// telemetry hub calls the builders on its own thread, never the loop).
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "api/query.hpp"
 #include "engine/sysid/identification_result.hpp"
 
 namespace shakelab::api {
@@ -26,20 +27,9 @@ struct JobRef {
 /// `{"status":"ok","version":..,"plant":..}`.
 [[nodiscard]] nlohmann::json health_to_json(std::string_view version, std::string_view plant);
 
-struct Pagination {
-  int limit = 50;
-  std::int64_t offset = 0;
-};
-/// Query parameters limit (1..500, default 50) and offset (>= 0); empty string = absent.
-/// 422 with field "query.limit" / "query.offset".
-[[nodiscard]] Pagination parse_pagination(std::string_view limit, std::string_view offset);
 /// `{"items":[..],"total":N,"limit":..,"offset":..}`.
 [[nodiscard]] nlohmann::json list_to_json(nlohmann::json items, std::int64_t total,
                                           const Pagination& page);
-
-/// A positive integer path id ("/api/v1/runs/{id}"): 404 for anything else (not a number,
-/// <= 0, overflow), naming the resource.
-[[nodiscard]] std::int64_t parse_id(std::string_view text, std::string_view resource);
 
 // ---------------------------------------------------------------- table
 /// Loop timing figures (issue 6). Microseconds.
@@ -163,21 +153,6 @@ struct RunView {
 [[nodiscard]] nlohmann::json to_json(const RunView& run);
 
 // ---------------------------------------------------------------- signals
-/// Names of the archived run signals, in archive order (t is computed, never stored).
-[[nodiscard]] const std::vector<std::string>& run_signal_names();
-
-struct SignalQuery {
-  std::vector<std::string> names;  ///< requested, in the order given; default all
-  int decimate = 1;
-  bool csv = false;
-};
-/// Parses ?names=aref,a&decimate=N&format=json|csv (empty string = absent). 422 with field
-/// "query.names" (unknown name, listing the available ones), "query.decimate" (integer
-/// 1..1000000) or "query.format".
-[[nodiscard]] SignalQuery parse_signal_query(
-    std::string_view names, std::string_view decimate, std::string_view format,
-    const std::vector<std::string>& available = run_signal_names());
-
 /// Named sampled histories sharing one dt_s.
 struct SignalSet {
   double dt_s = 1e-4;

@@ -2,6 +2,8 @@
 
 #include <utility>
 
+#include "api/utf8.hpp"
+
 namespace shakelab::api {
 
 ApiError::ApiError(Problem problem)
@@ -57,7 +59,8 @@ ApiError payload_too_large(std::size_t limit_bytes) {
 ApiError unsupported_media_type(std::string_view content_type) {
   return ApiError(make_problem(
       415, "unsupported-media-type", "Unsupported media type",
-      "content type '" + std::string(content_type) + "' is not accepted; send application/json"));
+      "content type '" + printable(content_type, 128) +
+          "' is not accepted; send application/json (or a +json type), charset utf-8 if any"));
 }
 
 ApiError validation(std::string field, std::string message) {
@@ -79,15 +82,18 @@ ApiError internal(std::string detail) {
 }
 
 nlohmann::json to_json(const Problem& problem) {
-  nlohmann::json j = {{"type", problem.type},
-                      {"title", problem.title},
+  // Details quote what the client sent (paths, values, keys): made valid UTF-8 here, once, so
+  // no message can make the answer unserialisable.
+  const auto u = [](const std::string& s) { return to_valid_utf8(s); };
+  nlohmann::json j = {{"type", u(problem.type)},
+                      {"title", u(problem.title)},
                       {"status", problem.status},
-                      {"detail", problem.detail}};
-  if (!problem.instance.empty()) j["instance"] = problem.instance;
-  if (!problem.allow.empty()) j["allow"] = problem.allow;
+                      {"detail", u(problem.detail)}};
+  if (!problem.instance.empty()) j["instance"] = u(problem.instance);
+  if (!problem.allow.empty()) j["allow"] = u(problem.allow);
   nlohmann::json errs = nlohmann::json::array();
   for (const auto& e : problem.errors) {
-    errs.push_back({{"field", e.field}, {"message", e.message}});
+    errs.push_back({{"field", u(e.field)}, {"message", u(e.message)}});
   }
   if (!errs.empty()) j["errors"] = std::move(errs);
   return j;

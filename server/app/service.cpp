@@ -3,6 +3,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -12,6 +13,9 @@
 #include <nlohmann/json.hpp>
 
 #include "api/mapping.hpp"
+#include "api/problem.hpp"
+#include "api/query.hpp"
+#include "api/utf8.hpp"
 #include "server/app/plant_factory.hpp"
 #include "server/http/listener.hpp"
 #include "server/http/request_metrics.hpp"
@@ -46,7 +50,10 @@ struct Service::Impl {
 
   http::Caller authenticate(const std::string& token) const;
   void audit(const http::RequestContext& c, const http::Response& res);
-  void upgrade(boost::beast::tcp_stream&& stream, http::Request&& req, const std::string& remote);
+  /// server.allowed_origins with "self" expanded to the server's own origin(s).
+  std::vector<std::string> allowed_origins() const;
+  void upgrade(boost::beast::tcp_stream&& stream, http::Request&& req, const std::string& remote,
+               http::ConnectionTicket ticket);
 };
 
 http::Caller Service::Impl::authenticate(const std::string& token) const {
@@ -66,90 +73,174 @@ http::Caller Service::Impl::authenticate(const std::string& token) const {
   return who;
 }
 
+namespace {
+
+/// The top-level "id" of one of our JSON answers, without parsing the rest: a POST /specs
+/// answer can hold megabytes of record samples after it.
+class TopLevelId : public nlohmann::json_sax<nlohmann::json> {
+ public:
+  std::optional<std::string> id;
+  bool null() override { return leaf(); }
+  bool boolean(bool) override { return leaf(); }
+  bool number_integer(number_integer_t v) override { return leaf(std::to_string(v)); }
+  bool number_unsigned(number_unsigned_t v) override { return leaf(std::to_string(v)); }
+  bool number_float(number_float_t, const string_t&) override { return leaf(); }
+  bool string(string_t&) override { return leaf(); }
+  bool binary(binary_t&) override { return leaf(); }
+  bool start_object(std::size_t) override { return open(); }
+  bool end_object() override { return close(); }
+  bool start_array(std::size_t) override { return open(); }
+  bool end_array() override { return close(); }
+  bool key(string_t& k) override {
+    at_id_ = depth_ == 1 && k == "id";
+    return true;
+  }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override {
+    return false;
+  }
+
+ private:
+  bool leaf(std::optional<std::string> v = std::nullopt) {
+    if (at_id_ && depth_ == 1) {
+      id = std::move(v);
+      return false;  // found: stop reading
+    }
+    return true;
+  }
+  bool open() {
+    leaf();
+    at_id_ = false;
+    ++depth_;
+    return true;
+  }
+  bool close() {
+    --depth_;
+    return true;
+  }
+  int depth_ = 0;
+  bool at_id_ = false;
+};
+
+const char* role_text(http::Role r) {
+  return r == http::Role::kEngineer   ? "engineer"
+         : r == http::Role::kOperator ? "operator"
+         : r == http::Role::kViewer   ? "viewer"
+                                      : "";
+}
+
+}  // namespace
+
 // Every state-changing request is audited in this one place, refused ones included: who, what,
-// on which resource, with which outcome.
+// on which resource, with which outcome. Authenticated calls are kept in full; calls without
+// a valid token are kept in the bounded form of storage::AuditBounds (cut short, rate-limited),
+// because anyone who reaches the port can make them. Every text is made valid UTF-8 first.
 void Service::Impl::audit(const http::RequestContext& c, const http::Response& res) {
   storage::AuditEntry e;
   e.at = storage::now_rfc3339();
-  e.actor = c.caller.name.empty() ? "anonymous" : c.caller.name;
-  e.role = c.caller.role == http::Role::kEngineer   ? "engineer"
-           : c.caller.role == http::Role::kOperator ? "operator"
-           : c.caller.role == http::Role::kViewer   ? "viewer"
-                                                    : "";
-  e.action = std::string(c.req.method_string()) + " " + c.route;
-  e.target = c.path;
+  e.actor = c.caller.name.empty() ? "anonymous" : api::to_valid_utf8(c.caller.name);
+  e.role = role_text(c.caller.role);
+  e.action = api::printable(std::string(c.req.method_string()), 32) + " " + c.route;
+  e.target = c.path;  // already valid UTF-8
   e.outcome = static_cast<int>(res.result_int());
-  try {
-    if (e.outcome >= 200 && e.outcome < 300 && !res.body().empty()) {
-      const auto j = nlohmann::json::parse(res.body());
-      if (j.is_object() && j.contains("id")) e.target += " -> id " + j["id"].dump();
-    } else if (e.outcome >= 400) {
-      const auto j = nlohmann::json::parse(res.body());
-      if (j.is_object() && j.contains("detail")) e.detail = j["detail"].get<std::string>();
+  const auto& body = res.body();
+  if (e.outcome >= 200 && e.outcome < 300 && !body.empty() && !body.producer) {
+    TopLevelId sax;
+    (void)nlohmann::json::sax_parse(body, &sax);
+    if (sax.id) e.target += " -> id " + *sax.id;
+  } else if (e.outcome >= 400 && !body.empty()) {
+    try {
+      const auto j = nlohmann::json::parse(body);
+      if (j.is_object() && j.contains("detail") && j["detail"].is_string())
+        e.detail = api::to_valid_utf8(j["detail"].get<std::string>());
+    } catch (const std::exception&) {
     }
-  } catch (const std::exception&) {
   }
   try {
-    archive->audit().append(e);
+    if (c.caller.role == http::Role::kNone)
+      (void)archive->audit().append_bounded(std::move(e));
+    else
+      archive->audit().append(e);
   } catch (const std::exception& ex) {
-    spdlog::error("audit log write failed: {}", ex.what());
+    spdlog::error("audit log write failed: {}", api::printable(ex.what(), 1024));
   }
 }
 
+std::vector<std::string> Service::Impl::allowed_origins() const {
+  std::vector<std::string> out;
+  const std::string port = std::to_string(listener ? listener->port() : cfg.server.port);
+  for (const auto& o : cfg.server.allowed_origins) {
+    if (o != "self") {
+      out.push_back(o);
+      continue;
+    }
+    // The server's own origin, from its configuration (never from the request's Host, which
+    // any page can choose: a DNS-rebound page would name itself there).
+    const auto addr = net::ip::make_address(cfg.server.bind);
+    const std::string host = addr.is_v6() ? "[" + cfg.server.bind + "]" : cfg.server.bind;
+    out.push_back("http://" + host + ":" + port);
+    if (addr.is_loopback()) out.push_back("http://localhost:" + port);
+  }
+  return out;
+}
+
 void Service::Impl::upgrade(boost::beast::tcp_stream&& stream, http::Request&& req,
-                            const std::string& remote) {
+                            const std::string& remote, http::ConnectionTicket ticket) {
   const std::string target(req.target());
   const auto qpos = target.find('?');
   const std::string path = target.substr(0, qpos);
-  const auto query = qpos == std::string::npos ? std::map<std::string, std::string>{}
-                                               : http::parse_query(target.substr(qpos + 1));
-  auto refuse = [&](unsigned status, const char* slug, const char* title,
+  auto refuse = [&](unsigned status, const std::string& slug, const std::string& title,
                     const std::string& detail) {
-    auto res = http::problem_response(req, status, slug, title, detail, path);
+    auto res = http::problem_response(req, status, slug, title, detail, api::printable(path));
     res.keep_alive(false);
     boost::beast::error_code ec;
-    bhttp::write(stream, res, ec);
+    stream.expires_after(std::chrono::seconds(5));
+    bhttp::write(stream.socket(), res, ec);
     stream.socket().shutdown(net::ip::tcp::socket::shutdown_both, ec);
     metrics.count("GET", "/api/v1/telemetry", status);
   };
-  if (path != "/api/v1/telemetry")
-    return refuse(404, "not-found", "Not found", "no WebSocket endpoint at " + path);
-  // Browsers send Origin; it must be allowed, or the page's own origin (same host).
-  if (auto o = req.find(bhttp::field::origin); o != req.end()) {
-    const std::string origin(o->value());
-    bool allowed = false;
-    for (const auto& a : cfg.server.allowed_origins) allowed = allowed || a == origin;
-    if (auto h = req.find(bhttp::field::host); h != req.end())
-      allowed = allowed || origin == "http://" + std::string(h->value());
-    if (!allowed)
-      return refuse(403, "forbidden", "Forbidden", "origin " + origin + " is not allowed");
-  }
-  const auto who = router->authenticate(req, query);
-  if (who.role == http::Role::kNone)
-    return refuse(401, "unauthorized", "Unauthorized",
-                  "a valid token is required (Authorization header or ?token=)");
-  double rate = cfg.telemetry.max_sample_rate_hz;
-  if (auto r = query.find("rate_hz"); r != query.end()) {
-    try {
-      rate = std::stod(r->second);
-    } catch (const std::exception&) {
-      return refuse(422, "validation", "Invalid request", "rate_hz must be a number");
+  try {
+    if (path != "/api/v1/telemetry")
+      return refuse(404, "not-found", "Not found",
+                    "no WebSocket endpoint at " + api::printable(path));
+    // Browsers always send Origin on a WebSocket; it must be one of server.allowed_origins.
+    // Clients that are not browsers send none and are judged by their token alone.
+    if (req.count(bhttp::field::origin) > 1)
+      return refuse(403, "forbidden", "Forbidden", "more than one Origin header");
+    if (auto o = req.find(bhttp::field::origin); o != req.end()) {
+      const std::string origin(o->value());
+      const auto allowed = allowed_origins();
+      if (std::find(allowed.begin(), allowed.end(), origin) == allowed.end())
+        return refuse(
+            403, "forbidden", "Forbidden",
+            "origin " + api::printable(origin, 128) + " is not allowed (server.allowed_origins)");
     }
-    if (!(rate > 0 && rate <= cfg.telemetry.max_sample_rate_hz))
-      return refuse(
-          422, "validation", "Invalid request",
-          "rate_hz must be in (0, " + std::to_string(cfg.telemetry.max_sample_rate_hz) + "]");
+    const auto query = api::Query::parse(qpos == std::string::npos ? "" : target.substr(qpos + 1));
+    query.allow_only({"rate_hz", "token"});
+    auto who = router->authenticate(req);
+    if (who.role == http::Role::kNone && req.count(bhttp::field::authorization) == 0) {
+      if (auto t = query.get("token")) who = router->authenticate_token(*t);
+    }
+    if (who.role == http::Role::kNone)
+      return refuse(401, "unauthorized", "Unauthorized",
+                    "a valid token is required (Authorization header or ?token=)");
+    const double rate =
+        hub->clamp_rate(query.number("rate_hz", 0.0, cfg.telemetry.max_sample_rate_hz)
+                            .value_or(cfg.telemetry.max_sample_rate_hz));
+    metrics.count("GET", "/api/v1/telemetry", 101);
+    spdlog::debug("telemetry client {} ({}) at {} Hz", remote, api::printable(who.name), rate);
+    auto session = std::make_shared<telemetry::WebSocketSession>(
+        std::move(stream), *hub, rate, static_cast<std::size_t>(cfg.telemetry.client_queue_frames),
+        api::telemetry_hello(rate, cfg.telemetry.frame_rate_hz).dump());
+    session->hold(std::move(ticket));
+    session->start(std::move(req));
+    // The new client learns the table's state at once.
+    session->send_message(std::make_shared<const std::string>(
+        api::telemetry_state(lab->state_name(), lab->current_job()).dump()));
+  } catch (const api::ApiError& e) {
+    const auto& p = e.problem();
+    refuse(static_cast<unsigned>(p.status), p.type.substr(api::kProblemTypeBase.size()), p.title,
+           p.detail);
   }
-  rate = hub->clamp_rate(rate);
-  metrics.count("GET", "/api/v1/telemetry", 101);
-  spdlog::debug("telemetry client {} ({}) at {} Hz", remote, who.name, rate);
-  auto session = std::make_shared<telemetry::WebSocketSession>(
-      std::move(stream), *hub, rate, static_cast<std::size_t>(cfg.telemetry.client_queue_frames),
-      api::telemetry_hello(rate, cfg.telemetry.frame_rate_hz).dump());
-  session->start(std::move(req));
-  // The new client learns the table's state at once.
-  session->send_message(std::make_shared<const std::string>(
-      api::telemetry_state(lab->state_name(), lab->current_job()).dump()));
 }
 
 Service::Service(Config cfg) : impl_(std::make_unique<Impl>()) { impl_->cfg = std::move(cfg); }
@@ -224,10 +315,12 @@ void Service::start() {
   const auto addr = net::ip::make_address(m.cfg.server.bind);
   m.listener = std::make_shared<http::Listener>(
       m.ioc, net::ip::tcp::endpoint(addr, static_cast<unsigned short>(m.cfg.server.port)), m.router,
-      [&m](boost::beast::tcp_stream&& s, http::Request&& r, const std::string& remote) {
-        m.upgrade(std::move(s), std::move(r), remote);
+      [&m](boost::beast::tcp_stream&& s, http::Request&& r, const std::string& remote,
+           http::ConnectionTicket ticket) {
+        m.upgrade(std::move(s), std::move(r), remote, std::move(ticket));
       },
-      http::ListenerOptions{m.cfg.server.body_limit_bytes, m.cfg.server.request_timeout_s});
+      http::ListenerOptions{m.cfg.server.body_limit_bytes, m.cfg.server.request_timeout_s,
+                            m.cfg.server.max_connections});
   m.listener->run();
   for (int i = 0; i < 2; ++i) m.threads.emplace_back([&m] { m.ioc.run(); });
 }

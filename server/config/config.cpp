@@ -5,6 +5,7 @@
 #include "engine/plant/plant_state.hpp"
 
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -37,6 +38,18 @@ class Section {
       out = it->get<bool>();
     } else if constexpr (std::is_integral_v<T>) {
       if (!it->is_number_integer()) fail(where, "expected an integer");
+      // A value that does not fit T (a negative size, 1e10 for an int) must not wrap.
+      if (it->is_number_unsigned()) {
+        if (it->template get<std::uint64_t>() >
+            static_cast<std::uint64_t>(std::numeric_limits<T>::max()))
+          fail(where, "out of range");
+      } else {
+        const auto v = it->template get<std::int64_t>();
+        if (v < 0 && !std::is_signed_v<T>) fail(where, "must not be negative");
+        if (std::is_signed_v<T> && (v < static_cast<std::int64_t>(std::numeric_limits<T>::min()) ||
+                                    v > static_cast<std::int64_t>(std::numeric_limits<T>::max())))
+          fail(where, "out of range");
+      }
       out = it->get<T>();
     } else if constexpr (std::is_floating_point_v<T>) {
       if (!it->is_number()) fail(where, "expected a number");
@@ -114,12 +127,17 @@ void read_server(Section s, ServerSettings& c) {
   s.get("request_timeout_s", c.request_timeout_s);
   s.get("allowed_origins", c.allowed_origins);
   s.get("web_root", c.web_root);
+  s.get("max_connections", c.max_connections);
   s.finish();
+  if (c.max_connections < 1) s.fail(s.name("max_connections"), "must be at least 1");
+
   if (c.port < 0 || c.port > 65535) s.fail(s.name("port"), "must be 0..65535");
   if (c.pace != "fast" && c.pace != "realtime") s.fail(s.name("pace"), "expected fast or realtime");
   static const std::set<std::string> levels{"trace", "debug", "info", "warn", "error", "off"};
   if (!levels.count(c.log_level)) s.fail(s.name("log_level"), "unknown level " + c.log_level);
   if (c.body_limit_bytes < 1024) s.fail(s.name("body_limit_bytes"), "must be at least 1024");
+  if (!(c.request_timeout_s > 0 && c.request_timeout_s <= 3600))
+    s.fail(s.name("request_timeout_s"), "must be in (0, 3600] s");
 }
 
 void read_table(Section s, TableSettings& t) {
@@ -269,10 +287,14 @@ Config load_config(const std::string& path) {
   if (!in) throw std::runtime_error(path + ": cannot open the config file");
   std::stringstream ss;
   ss << in.rdbuf();
+  return parse_config(ss.str(), path);
+}
+
+Config parse_config(std::string_view text, const std::string& path) {
   json doc;
   try {
-    doc = json::parse(ss.str(), nullptr, true, /*ignore_comments=*/true);
-  } catch (const json::parse_error& e) {
+    doc = json::parse(text, nullptr, true, /*ignore_comments=*/true);
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e999
     throw std::runtime_error(path + ": not valid JSON: " + e.what());
   }
   Config c;

@@ -2,6 +2,7 @@
 /// @file The service configuration: built-in defaults < config file < command-line flags.
 #include <cstddef>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "engine/control/controller_config.hpp"
@@ -21,7 +22,13 @@ struct ServerSettings {
   std::string pace = "fast";  ///< fast | realtime
   std::size_t body_limit_bytes = 32u << 20;
   double request_timeout_s = 30.0;
-  std::vector<std::string> allowed_origins{"http://127.0.0.1:8080", "http://localhost:8080"};
+  /// Origins a browser may open the telemetry WebSocket from. "self" is the server's own
+  /// origin, http://<bind>:<port> (and http://localhost:<port> on a loopback bind), taken from
+  /// the configuration, never from the request.
+  std::vector<std::string> allowed_origins{"self"};
+  /// Open connections (HTTP and WebSocket) at most; one more is answered 503 and closed.
+  std::size_t max_connections = 1024;
+
   std::string web_root;  ///< web monitor files; "" = the source tree's clients/web
 };
 
@@ -72,6 +79,9 @@ struct Config {
 /// std::runtime_error naming the file and the key on an unknown key, a wrong type or a value
 /// out of range.
 Config load_config(const std::string& path);
+
+/// The same from the file's text; `path` names it in messages (the config fuzz target).
+Config parse_config(std::string_view text, const std::string& path);
 
 /// Checks cross-field consistency (stroke limit inside the end stops, ...). Throws
 /// std::runtime_error naming the key.

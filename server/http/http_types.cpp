@@ -1,6 +1,31 @@
 #include "server/http/http_types.hpp"
 
+#include "api/utf8.hpp"
+
 namespace shakelab::server::http {
+
+boost::optional<std::pair<Body::writer::const_buffers_type, bool>> Body::writer::get(
+    boost::beast::error_code& ec) {
+  ec = {};
+  if (done_) return boost::none;
+  if (!body_.producer) {
+    done_ = true;
+    return {{const_buffers_type{body_.data(), body_.size()}, false}};
+  }
+  piece_.clear();
+  bool more = false;
+  try {
+    more = body_.producer(piece_);
+  } catch (...) {
+    // The head is already on the wire: all that can be done is to cut the connection, which
+    // the client sees as a truncated chunked body, never as a complete wrong answer.
+    ec = boost::beast::http::error::bad_chunk;
+    return boost::none;
+  }
+  done_ = !more;
+  if (piece_.empty() && !more) return boost::none;
+  return {{const_buffers_type{piece_.data(), piece_.size()}, more}};
+}
 
 Response text_response(const Request& req, bhttp::status status, std::string body,
                        const std::string& content_type) {
@@ -18,40 +43,42 @@ Response json_response(const Request& req, bhttp::status status, std::string bod
   return text_response(req, status, std::move(body), "application/json");
 }
 
-std::string url_decode(const std::string& s, bool plus_is_space) {
+Response streamed_response(const Request& req, bhttp::status status,
+                           const std::string& content_type,
+                           std::function<bool(std::string&)> producer) {
+  Response res{status, req.version()};
+  res.set(bhttp::field::server, "shakelab");
+  res.set(bhttp::field::content_type, content_type);
+  res.set(bhttp::field::cache_control, "no-store");
+  res.body().producer = std::move(producer);
+  if (req.version() >= 11) {
+    res.keep_alive(req.keep_alive());
+    res.chunked(true);
+  } else {
+    res.keep_alive(false);  // HTTP/1.0 has no chunks: the end of the body is the close
+  }
+  return res;
+}
+
+std::optional<std::string> decode_segment(std::string_view s) {
+  auto hex = [](char c) -> int {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+    return -1;
+  };
   std::string out;
   out.reserve(s.size());
   for (std::size_t i = 0; i < s.size(); ++i) {
-    const char c = s[i];
-    if (c == '+' && plus_is_space) {
-      out += ' ';
-    } else if (c == '%' && i + 2 < s.size() &&
-               std::isxdigit(static_cast<unsigned char>(s[i + 1])) &&
-               std::isxdigit(static_cast<unsigned char>(s[i + 2]))) {
-      out += static_cast<char>(std::stoi(s.substr(i + 1, 2), nullptr, 16));
-      i += 2;
-    } else {
-      out += c;
+    if (s[i] != '%') {
+      out += s[i];
+      continue;
     }
-  }
-  return out;
-}
-
-std::map<std::string, std::string> parse_query(const std::string& q) {
-  std::map<std::string, std::string> out;
-  std::size_t pos = 0;
-  while (pos <= q.size()) {
-    std::size_t amp = q.find('&', pos);
-    if (amp == std::string::npos) amp = q.size();
-    const std::string part = q.substr(pos, amp - pos);
-    if (!part.empty()) {
-      const std::size_t eq = part.find('=');
-      if (eq == std::string::npos)
-        out[url_decode(part, true)] = "";
-      else
-        out[url_decode(part.substr(0, eq), true)] = url_decode(part.substr(eq + 1), true);
-    }
-    pos = amp + 1;
+    if (i + 2 >= s.size()) return std::nullopt;
+    const int h = hex(s[i + 1]), l = hex(s[i + 2]);
+    if (h < 0 || l < 0) return std::nullopt;
+    out += static_cast<char>(h * 16 + l);
+    i += 2;
   }
   return out;
 }

@@ -1,7 +1,10 @@
 #include "server/http/routes.hpp"
 
+#include <limits>
+
 #include "api/json_body.hpp"
 #include "api/mapping.hpp"
+#include "api/media_type.hpp"
 #include "api/openapi.hpp"
 #include "api/problem.hpp"
 #include "server/http/request_metrics.hpp"
@@ -13,23 +16,21 @@ using nlohmann::json;
 
 namespace {
 
-std::string q(const RequestContext& c, const char* name) {
-  auto it = c.query.find(name);
-  return it == c.query.end() ? std::string() : it->second;
-}
-
-/// A JSON request body: 415 unless the content type is JSON; an empty body is null.
+/// A JSON request body: 415 unless the media type is application/json or +json (RFC 9110,
+/// api/media_type.hpp); an empty body is null.
 json body_of(const RequestContext& c) {
   const auto ct = c.req.find(bhttp::field::content_type);
-  const std::string body = c.req.body();
+  const std::string& body = c.req.body();
   if (body.empty()) return nullptr;
-  if (ct == c.req.end() || std::string(ct->value()).find("json") == std::string::npos)
+  if (ct == c.req.end() || c.req.count(bhttp::field::content_type) != 1 ||
+      !api::is_json_media_type(std::string_view(ct->value().data(), ct->value().size())))
     throw api::unsupported_media_type(ct == c.req.end() ? "" : std::string(ct->value()));
   return api::parse_body(body);
 }
 
 Response ok(const RequestContext& c, const json& j, status s = status::ok) {
-  return json_response(c.req, s, j.dump());
+  // Archived text (token names, ...) may predate UTF-8 checks: replace, never throw.
+  return json_response(c.req, s, j.dump(-1, ' ', false, json::error_handler_t::replace));
 }
 
 std::int64_t id_of(const RequestContext& c, const char* resource) {
@@ -67,9 +68,9 @@ void register_routes(Router& r, lab::Lab& lab, RequestMetrics& metrics, std::siz
     if (!body.is_object()) throw api::validation("/", "the specification must be a JSON object");
     return ok(c, lab.create_spec(body, c.caller), status::created);
   });
-  r.add("GET", "/api/v1/specs", Role::kViewer, [&lab](RequestContext& c) {
-    return ok(c, lab.specs_json(api::parse_pagination(q(c, "limit"), q(c, "offset"))));
-  });
+  r.add("GET", "/api/v1/specs", Role::kViewer,
+        [&lab](RequestContext& c) { return ok(c, lab.specs_json(api::parse_pagination(c.query))); },
+        {"limit", "offset"});
   r.add("GET", "/api/v1/specs/{id}", Role::kViewer,
         [&lab](RequestContext& c) { return ok(c, lab.spec_json(id_of(c, "spec"))); });
   r.add("DELETE", "/api/v1/specs/{id}", Role::kOperator, [&lab](RequestContext& c) {
@@ -84,26 +85,20 @@ void register_routes(Router& r, lab::Lab& lab, RequestMetrics& metrics, std::siz
   r.add("POST", "/api/v1/identifications", Role::kOperator, [&lab](RequestContext& c) {
     return ok(c, lab.start_identification(body_of(c), c.caller), status::accepted);
   });
-  r.add("GET", "/api/v1/identifications", Role::kViewer, [&lab](RequestContext& c) {
-    return ok(c, lab.identifications_json(api::parse_pagination(q(c, "limit"), q(c, "offset"))));
-  });
+  r.add("GET", "/api/v1/identifications", Role::kViewer,
+        [&lab](RequestContext& c) {
+          return ok(c, lab.identifications_json(api::parse_pagination(c.query)));
+        },
+        {"limit", "offset"});
   r.add("GET", "/api/v1/identifications/{id}", Role::kViewer, [&lab](RequestContext& c) {
     return ok(c, lab.identification_json(id_of(c, "identification")));
   });
-  r.add("GET", "/api/v1/identifications/{id}/frf", Role::kViewer, [&lab](RequestContext& c) {
-    const std::string d = q(c, "decimate");
-    int decimate = 1;
-    if (!d.empty()) {
-      try {
-        decimate = std::stoi(d);
-      } catch (const std::exception&) {
-        decimate = 0;
-      }
-      if (decimate < 1 || decimate > 100000)
-        throw api::validation("query.decimate", "decimate must be an integer in 1..100000");
-    }
-    return ok(c, lab.frf_json(id_of(c, "identification"), decimate));
-  });
+  r.add("GET", "/api/v1/identifications/{id}/frf", Role::kViewer,
+        [&lab](RequestContext& c) {
+          const auto decimate = c.query.integer("decimate", 1, 100000).value_or(1);
+          return ok(c, lab.frf_json(id_of(c, "identification"), static_cast<int>(decimate)));
+        },
+        {"decimate"});
   r.add("POST", "/api/v1/identifications/{id}/approve", Role::kEngineer, [&lab](RequestContext& c) {
     return ok(c, lab.approve(id_of(c, "identification"), c.caller));
   });
@@ -113,28 +108,25 @@ void register_routes(Router& r, lab::Lab& lab, RequestMetrics& metrics, std::siz
     const json body = body_of(c);
     return ok(c, lab.start_run(body, c.caller), status::accepted);
   });
-  r.add("GET", "/api/v1/runs", Role::kViewer, [&lab](RequestContext& c) {
-    std::optional<std::int64_t> spec;
-    if (auto s = q(c, "spec_id"); !s.empty()) {
-      try {
-        spec = std::stoll(s);
-      } catch (const std::exception&) {
-        throw api::validation("query.spec_id", "spec_id must be an integer");
-      }
-    }
-    return ok(c, lab.runs_json(api::parse_pagination(q(c, "limit"), q(c, "offset")), spec));
-  });
+  r.add("GET", "/api/v1/runs", Role::kViewer,
+        [&lab](RequestContext& c) {
+          const auto spec = c.query.integer("spec_id", 1, std::numeric_limits<std::int64_t>::max());
+          return ok(c, lab.runs_json(api::parse_pagination(c.query), spec));
+        },
+        {"limit", "offset", "spec_id"});
   r.add("GET", "/api/v1/runs/{id}", Role::kViewer,
         [&lab](RequestContext& c) { return ok(c, lab.run_json(id_of(c, "run"))); });
-  r.add("GET", "/api/v1/runs/{id}/signals", Role::kViewer, [&lab](RequestContext& c) {
-    const auto id = id_of(c, "run");
-    const auto sq = api::parse_signal_query(q(c, "names"), q(c, "decimate"), q(c, "format"));
-    const auto set = lab.run_signals(id, sq.names);
-    if (sq.csv)
-      return text_response(c.req, status::ok, api::signals_to_csv(set, sq.names, sq.decimate),
-                           "text/csv");
-    return ok(c, api::signals_to_json(set, sq.names, sq.decimate));
-  });
+  r.add("GET", "/api/v1/runs/{id}/signals", Role::kViewer,
+        [&lab](RequestContext& c) {
+          const auto id = id_of(c, "run");
+          const auto sq = api::parse_signal_query(c.query);
+          const auto set = lab.run_signals(id, sq.names);
+          if (sq.csv)
+            return text_response(c.req, status::ok, api::signals_to_csv(set, sq.names, sq.decimate),
+                                 "text/csv");
+          return ok(c, api::signals_to_json(set, sq.names, sq.decimate));
+        },
+        {"names", "decimate", "format"});
   r.add("POST", "/api/v1/runs/{id}/abort", Role::kOperator, [&lab](RequestContext& c) {
     return ok(c, lab.abort_run(id_of(c, "run")), status::accepted);
   });

@@ -27,6 +27,8 @@ void WebSocketSession::start(Request req) {
   beast::error_code ec;
   ws_.next_layer().socket().set_option(net::socket_base::send_buffer_size(kSendBufferBytes), ec);
   ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+  // The only client message is {"rate_hz": N}: a few bytes, not Beast's 16 MB default.
+  ws_.read_message_max(4096);
   ws_.set_option(websocket::stream_base::decorator(
       [](websocket::response_type& res) { res.set(beast::http::field::server, "shakelab"); }));
   ws_.async_accept(req,

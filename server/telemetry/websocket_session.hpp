@@ -31,6 +31,8 @@ class WebSocketSession : public Client, public std::enable_shared_from_this<WebS
   void send_message(std::shared_ptr<const std::string> msg) override;
 
   [[nodiscard]] std::uint64_t dropped() const { return dropped_.load(); }
+  /// Keeps `ticket` (the listener's connection slot) for as long as the session lives.
+  void hold(std::shared_ptr<void> ticket) { ticket_ = std::move(ticket); }
 
  private:
   void on_accept(boost::beast::error_code ec);
@@ -60,6 +62,7 @@ class WebSocketSession : public Client, public std::enable_shared_from_this<WebS
   bool open_ = false;    ///< handshake done: writes may start
   bool closed_ = false;  ///< handshake failed or connection gone: nothing is queued any more
   std::atomic<std::uint64_t> dropped_{0};
+  std::shared_ptr<void> ticket_;
 };
 
 }  // namespace shakelab::server::telemetry

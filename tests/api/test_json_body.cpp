@@ -23,10 +23,45 @@ TEST(JsonBody, EmptyBodyIsNull) {
   EXPECT_TRUE(parse_body("  \n").is_null());
 }
 
-TEST(JsonBody, BareNanBecomesAFieldError) {
-  const json j = parse_body(R"({"x": [1, NaN, -Infinity], "s": "NaN inside a string"})");
-  EXPECT_EQ(j.at("s"), "NaN inside a string");
-  EXPECT_API_ERROR(require<std::vector<double>>(j, "/x"), 422, "/x/1");
+TEST(JsonBody, BareNanIsMalformedAndNamesTheField) {
+  auto err = testing::api_error_of(
+      [] { (void)parse_body(R"({"s": "NaN inside a string", "x": [1, NaN, -Infinity]})"); });
+  ASSERT_TRUE(err);
+  EXPECT_EQ(err->status(), 400);
+  EXPECT_EQ(err->problem().type, "https://shakelab.dev/problems/malformed-json");
+  ASSERT_FALSE(err->problem().errors.empty());
+  EXPECT_EQ(err->problem().errors[0].field, "/x/1");
+  EXPECT_API_ERROR(parse_body(R"({"name": NaN})"), 400, "/name");
+  EXPECT_API_ERROR(parse_body(R"({"a": {"b": Infinity}})"), 400, "/a/b");
+  EXPECT_API_ERROR(parse_body("NaN"), 400, "/");
+  // Quoted, it is a string like any other; a number field then refuses it by type.
+  const json j = parse_body(R"({"s": "NaN", "x": ["NaN"]})");
+  EXPECT_EQ(j.at("s"), "NaN");
+  EXPECT_API_ERROR(require<std::vector<double>>(j, "/x"), 422, "/x/0");
+}
+
+TEST(JsonBody, NumbersBeyondADoubleAre422NamingTheField) {
+  EXPECT_API_ERROR(parse_body(R"({"blocks": 1e999})"), 422, "/blocks");
+  EXPECT_API_ERROR(parse_body(R"({"r": {"band_hz": [1, -1e400]}})"), 422, "/r/band_hz/1");
+  EXPECT_API_ERROR(parse_body("1e999999"), 422, "/");
+  // Huge but finite integers and doubles parse; the field validators judge them.
+  EXPECT_EQ(parse_body(R"({"a": 1e308})").at("a"), 1e308);
+  EXPECT_TRUE(parse_body(R"({"a": 123456789012345678901234567890})").at("a").is_number_float());
+}
+
+TEST(JsonBody, InvalidUtf8DuplicateKeysAndDepthNameTheField) {
+  EXPECT_API_ERROR(parse_body("{\"name\": \"\xff\xfe\"}"), 400, "/name");
+  EXPECT_API_ERROR(parse_body("{\"a\": [\"ok\", \"\xc3\x28\"]}"), 400, "/a/1");
+  EXPECT_API_ERROR(parse_body("{\"a\": {\"\xff\": 1}}"), 400, "/a");
+  EXPECT_API_ERROR(parse_body(R"({"s": "\ud800"})"), 400, "/s");  // a lone surrogate escape
+  EXPECT_API_ERROR(parse_body(R"({"name": "a", "name": "b"})"), 422, "/name");
+  for (std::size_t depth : {65u, 100000u}) {  // refused at level 65, never a deep DOM
+    auto err = testing::api_error_of([&] { (void)parse_body(std::string(depth, '[')); });
+    ASSERT_TRUE(err);
+    EXPECT_EQ(err->status(), 400);
+    EXPECT_NE(err->problem().detail.find("nesting deeper than 64"), std::string::npos);
+  }
+  EXPECT_NO_THROW((void)parse_body(std::string(64, '[') + std::string(64, ']')));
 }
 
 TEST(JsonBody, RequireNamesMissingField) {

@@ -60,36 +60,13 @@ TEST(Signals, BadInputsThrow) {
   EXPECT_THROW((void)signals_to_csv(ramp_set(4), {"zz"}, 1), std::invalid_argument);
 }
 
-TEST(Signals, QueryParsing) {
-  const auto all = parse_signal_query("", "", "");
-  EXPECT_EQ(all.names, run_signal_names());
-  EXPECT_EQ(all.decimate, 1);
-  EXPECT_FALSE(all.csv);
-  const auto q = parse_signal_query("aref,a,t", "10", "csv");
-  EXPECT_EQ(q.names, (std::vector<std::string>{"aref", "a", "t"}));
-  EXPECT_EQ(q.decimate, 10);
-  EXPECT_TRUE(q.csv);
-  EXPECT_API_ERROR(parse_signal_query("aref,pressure", "", ""), 422, "query.names");
-  EXPECT_API_ERROR(parse_signal_query("", "0", ""), 422, "query.decimate");
-  EXPECT_API_ERROR(parse_signal_query("", "2x", ""), 422, "query.decimate");
-  EXPECT_API_ERROR(parse_signal_query("", "", "xml"), 422, "query.format");
-}
-
-TEST(Queries, PaginationAndIds) {
-  const auto p = parse_pagination("20", "40");
-  EXPECT_EQ(p.limit, 20);
-  EXPECT_EQ(p.offset, 40);
-  EXPECT_EQ(parse_pagination("", "").limit, 50);
-  EXPECT_API_ERROR(parse_pagination("0", ""), 422, "query.limit");
-  EXPECT_API_ERROR(parse_pagination("501", ""), 422, "query.limit");
-  EXPECT_API_ERROR(parse_pagination("", "-1"), 422, "query.offset");
-  EXPECT_EQ(parse_id("17", "run"), 17);
-  EXPECT_API_ERROR(parse_id("abc", "run"), 404, "");
-  EXPECT_API_ERROR(parse_id("0", "run"), 404, "");
-  EXPECT_API_ERROR(parse_id("99999999999999999999", "run"), 404, "");
+TEST(Queries, ListEnvelope) {
+  const Pagination p{20, 40};
   const auto list = list_to_json(json::array({1, 2}), 7, p);
   EXPECT_EQ(list.at("total"), 7);
   EXPECT_EQ(list.at("items").size(), 2u);
+  EXPECT_EQ(list.at("limit"), 20);
+  EXPECT_EQ(list.at("offset"), 40);
 }
 
 TEST(Frf, ReImArraysDecimated) {
@@ -185,7 +162,7 @@ TEST(Telemetry, MessagesAndClientRate) {
   EXPECT_EQ(parse_telemetry_client_message(R"({"rate_hz": 500})", 1000), 500);
   EXPECT_API_ERROR(parse_telemetry_client_message(R"({"rate_hz": 2000})", 1000), 422, "/rate_hz");
   EXPECT_API_ERROR(parse_telemetry_client_message(R"({"rate": 5})", 1000), 422, "/rate");
-  EXPECT_API_ERROR(parse_telemetry_client_message("{", 1000), 400, "");
+  EXPECT_API_ERROR(parse_telemetry_client_message("{", 1000), 400, "/");
 }
 
 }  // namespace

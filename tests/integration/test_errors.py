@@ -130,12 +130,12 @@ def test_delete_spec_used_by_a_run_409(lab):
     assert lab.get(f"/api/v1/specs/{unused['id']}").status_code == 404
 
 
-def _invalid_spec(lab, spec, field):
+def _invalid_spec(lab, spec, field, status=422, slug="validation"):
     before = counts(lab)
     # json.dumps (not requests' json=, which refuses NaN) so a NaN goes out as a bare token.
     r = lab.request("POST", "/api/v1/specs", role="operator", data=json.dumps(spec),
                     headers={"Content-Type": "application/json"})
-    p = assert_problem(r, 422, "validation", field=field)
+    p = assert_problem(r, status, slug, field=field)
     assert counts(lab) == before
     return p
 
@@ -145,13 +145,13 @@ def test_band_above_nyquist_422(lab):
     assert "6000" in p["detail"]
 
 
-def test_nan_in_record_422(lab):
+def test_nan_in_record_400_naming_the_field(lab):
     spec = random_spec()
-    samples = [0.0, 0.1, 0.2, 0.1]
+    samples = [0.0, 0.1, 0.2, 0.1] * 4
     samples[2] = math.nan
     spec["reference"] = {"kind": "record", "dt_s": 0.005, "accel_m_s2": samples}
-    # json.dumps writes a bare NaN token, which the server answers 422 naming the field.
-    _invalid_spec(lab, spec, "/reference/accel_m_s2/2")
+    # json.dumps writes a bare NaN token: not JSON (RFC 8259), so 400, naming the field.
+    _invalid_spec(lab, spec, "/reference/accel_m_s2/2", status=400, slug="malformed-json")
 
 
 def test_record_beyond_stroke_422(lab):
