@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 #include <stdexcept>
 
 #include "api/json_body.hpp"
@@ -62,6 +63,14 @@ json complex_json(const std::vector<std::complex<double>>& v, int decimate) {
 json job_json(const JobRef& j) { return {{"type", j.type}, {"id", j.id}}; }
 
 }  // namespace
+
+std::string trip_detail(const rt::Trip& t) {
+  std::ostringstream d;
+  d << rt::to_string(t.reason);
+  if (t.channel != rt::SensorChannel::kNone) d << " (" << rt::to_string(t.channel) << ")";
+  if (t.reason != rt::TripReason::kOperator) d << ": value " << t.value << ", limit " << t.limit;
+  return d.str();
+}
 
 json to_json(const std::optional<JobRef>& job) { return job ? job_json(*job) : json(nullptr); }
 

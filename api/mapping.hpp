@@ -13,11 +13,16 @@
 #include <nlohmann/json.hpp>
 
 #include "api/query.hpp"
+#include "engine/rt/interlocks.hpp"
 #include "engine/sysid/identification_result.hpp"
 
 namespace shakelab::api {
 
 // ---------------------------------------------------------------- common
+/// "stroke: value 0.1401, limit 0.14" (a sensor trip names its channel in brackets), the
+/// abort_detail of runs and the detail of interlock events.
+[[nodiscard]] std::string trip_detail(const rt::Trip& trip);
+
 struct JobRef {
   std::string type;  ///< "identification" | "run"
   std::int64_t id = 0;

@@ -104,6 +104,7 @@ void Loop::stop() {
     if (!mailbox_.finished.try_push(pending_returns_[i])) delete pending_returns_[i];
   }
   pending_count_ = 0;
+  notify_return();
 }
 
 bool Loop::send(const Command& c) {
@@ -139,10 +140,18 @@ void Loop::emit(const LoopEvent& e) noexcept {
   if (!events_.try_push(e)) events_dropped_.fetch_add(1, std::memory_order_relaxed);
 }
 
+void Loop::notify_return() noexcept {
+  returns_.fetch_add(1, std::memory_order_release);
+  returns_.notify_all();
+}
+
 void Loop::give_back(Job* job) noexcept {
   if (job == nullptr) return;
   flush_returns();
-  if (pending_count_ == 0 && mailbox_.finished.try_push(job)) return;
+  if (pending_count_ == 0 && mailbox_.finished.try_push(job)) {
+    notify_return();
+    return;
+  }
   if (pending_count_ < kMaxPendingReturns) {
     pending_returns_[pending_count_++] = job;
     return;
@@ -151,6 +160,7 @@ void Loop::give_back(Job* job) noexcept {
   // memory forever is worse. Counted so the server can report it.
   delete job;
   freed_on_loop_.fetch_add(1, std::memory_order_relaxed);
+  notify_return();  // a waiting owner must learn its job is gone (jobs_freed_on_loop)
 }
 
 void Loop::flush_returns() noexcept {
@@ -160,6 +170,7 @@ void Loop::flush_returns() noexcept {
   for (std::size_t i = sent; i < pending_count_; ++i)
     pending_returns_[i - sent] = pending_returns_[i];
   pending_count_ -= sent;
+  notify_return();
 }
 
 void Loop::start_job(Job* job) noexcept {

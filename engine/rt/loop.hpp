@@ -79,6 +79,17 @@ class Loop {
   // --- Outputs (one consumer thread each) ---
   /// A job the loop is done with (completed, aborted, failed or refused), or null.
   [[nodiscard]] std::unique_ptr<Job> take_finished();
+  /// How many jobs the loop has put in the return ring so far. With wait_for_return() an
+  /// owner sleeps until a job comes back instead of polling take_finished(): read returns(),
+  /// try take_finished(), and if it is empty wait_for_return(that count).
+  [[nodiscard]] std::uint32_t returns() const noexcept {
+    return returns_.load(std::memory_order_acquire);
+  }
+  /// Blocks (off-loop threads only) until returns() differs from `seen`. The loop wakes the
+  /// waiter once per returned job (one futex wake when someone waits; never per cycle).
+  void wait_for_return(std::uint32_t seen) const noexcept {
+    returns_.wait(seen, std::memory_order_acquire);
+  }
   [[nodiscard]] SpscRing<TelemetrySample>& telemetry() noexcept { return telemetry_; }
   [[nodiscard]] SpscRing<LoopEvent>& events() noexcept { return events_; }
 
@@ -115,6 +126,7 @@ class Loop {
   void finish_job() noexcept;
   void give_back(Job* job) noexcept;
   void flush_returns() noexcept;
+  void notify_return() noexcept;
   void emit(const LoopEvent& e) noexcept;
   void run_cycle(Pacing pacing) noexcept;
 
@@ -143,6 +155,7 @@ class Loop {
   std::atomic<std::uint64_t> telemetry_dropped_{0};
   std::atomic<std::uint64_t> events_dropped_{0};
   std::atomic<std::uint64_t> freed_on_loop_{0};
+  std::atomic<std::uint32_t> returns_{0};
 };
 
 /// Executes a whole job in the caller's thread with the loop's cycle code (JobRunner) and

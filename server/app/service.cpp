@@ -23,7 +23,7 @@
 #include "server/http/routes.hpp"
 #include "server/http/static_files.hpp"
 #include "server/lab/lab.hpp"
-#include "server/lab/tokens.hpp"
+#include "server/auth/tokens.hpp"
 #include "server/telemetry/hub.hpp"
 #include "server/telemetry/websocket_session.hpp"
 #include "storage/archive.hpp"
@@ -235,7 +235,7 @@ void Service::Impl::upgrade(boost::beast::tcp_stream&& stream, http::Request&& r
     session->start(std::move(req));
     // The new client learns the table's state at once.
     session->send_message(std::make_shared<const std::string>(
-        api::telemetry_state(lab->state_name(), lab->current_job()).dump()));
+        lab->state_message()));
   } catch (const api::ApiError& e) {
     const auto& p = e.problem();
     refuse(static_cast<unsigned>(p.status), p.type.substr(api::kProblemTypeBase.size()), p.title,

@@ -3,7 +3,7 @@
 
 #include "server/app/commands.hpp"
 #include "server/config/config.hpp"
-#include "server/lab/tokens.hpp"
+#include "server/auth/tokens.hpp"
 #include "storage/archive.hpp"
 
 namespace shakelab::server {

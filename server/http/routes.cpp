@@ -52,13 +52,13 @@ void register_routes(Router& r, lab::Lab& lab, RequestMetrics& metrics, std::siz
     return ok(c, json{{"name", c.caller.name}, {"role", role}});
   });
   r.add("GET", "/metrics", Role::kViewer, [&lab, &metrics](RequestContext& c) {
-    return text_response(c.req, status::ok, metrics.text() + lab.metrics_text(),
+    return text_response(c.req, status::ok, metrics.text() + lab.views().metrics_text(),
                          "text/plain; version=0.0.4");
   });
 
   // Table
   r.add("GET", "/api/v1/table", Role::kViewer,
-        [&lab](RequestContext& c) { return ok(c, lab.table_json()); });
+        [&lab](RequestContext& c) { return ok(c, lab.views().table()); });
   r.add("POST", "/api/v1/table/reset", Role::kOperator,
         [&lab](RequestContext& c) { return ok(c, lab.reset_table()); });
 
@@ -69,10 +69,10 @@ void register_routes(Router& r, lab::Lab& lab, RequestMetrics& metrics, std::siz
     return ok(c, lab.create_spec(body, c.caller), status::created);
   });
   r.add("GET", "/api/v1/specs", Role::kViewer,
-        [&lab](RequestContext& c) { return ok(c, lab.specs_json(api::parse_pagination(c.query))); },
+        [&lab](RequestContext& c) { return ok(c, lab.views().specs(api::parse_pagination(c.query))); },
         {"limit", "offset"});
   r.add("GET", "/api/v1/specs/{id}", Role::kViewer,
-        [&lab](RequestContext& c) { return ok(c, lab.spec_json(id_of(c, "spec"))); });
+        [&lab](RequestContext& c) { return ok(c, lab.views().spec(id_of(c, "spec"))); });
   r.add("DELETE", "/api/v1/specs/{id}", Role::kOperator, [&lab](RequestContext& c) {
     lab.delete_spec(id_of(c, "spec"));
     Response res{status::no_content, c.req.version()};
@@ -87,16 +87,16 @@ void register_routes(Router& r, lab::Lab& lab, RequestMetrics& metrics, std::siz
   });
   r.add("GET", "/api/v1/identifications", Role::kViewer,
         [&lab](RequestContext& c) {
-          return ok(c, lab.identifications_json(api::parse_pagination(c.query)));
+          return ok(c, lab.views().identifications(api::parse_pagination(c.query)));
         },
         {"limit", "offset"});
   r.add("GET", "/api/v1/identifications/{id}", Role::kViewer, [&lab](RequestContext& c) {
-    return ok(c, lab.identification_json(id_of(c, "identification")));
+    return ok(c, lab.views().identification(id_of(c, "identification")));
   });
   r.add("GET", "/api/v1/identifications/{id}/frf", Role::kViewer,
         [&lab](RequestContext& c) {
           const auto decimate = c.query.integer("decimate", 1, 100000).value_or(1);
-          return ok(c, lab.frf_json(id_of(c, "identification"), static_cast<int>(decimate)));
+          return ok(c, lab.views().frf(id_of(c, "identification"), static_cast<int>(decimate)));
         },
         {"decimate"});
   r.add("POST", "/api/v1/identifications/{id}/approve", Role::kEngineer, [&lab](RequestContext& c) {
@@ -111,16 +111,16 @@ void register_routes(Router& r, lab::Lab& lab, RequestMetrics& metrics, std::siz
   r.add("GET", "/api/v1/runs", Role::kViewer,
         [&lab](RequestContext& c) {
           const auto spec = c.query.integer("spec_id", 1, std::numeric_limits<std::int64_t>::max());
-          return ok(c, lab.runs_json(api::parse_pagination(c.query), spec));
+          return ok(c, lab.views().runs(api::parse_pagination(c.query), spec));
         },
         {"limit", "offset", "spec_id"});
   r.add("GET", "/api/v1/runs/{id}", Role::kViewer,
-        [&lab](RequestContext& c) { return ok(c, lab.run_json(id_of(c, "run"))); });
+        [&lab](RequestContext& c) { return ok(c, lab.views().run(id_of(c, "run"))); });
   r.add("GET", "/api/v1/runs/{id}/signals", Role::kViewer,
         [&lab](RequestContext& c) {
           const auto id = id_of(c, "run");
           const auto sq = api::parse_signal_query(c.query);
-          const auto set = lab.run_signals(id, sq.names);
+          const auto set = lab.views().run_signals(id, sq.names);
           if (sq.csv)
             return text_response(c.req, status::ok, api::signals_to_csv(set, sq.names, sq.decimate),
                                  "text/csv");

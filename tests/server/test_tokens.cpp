@@ -3,7 +3,7 @@
 
 #include <set>
 
-#include "server/lab/tokens.hpp"
+#include "server/auth/tokens.hpp"
 
 namespace shakelab::server {
 namespace {

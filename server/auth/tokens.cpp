@@ -1,4 +1,4 @@
-#include "server/lab/tokens.hpp"
+#include "server/auth/tokens.hpp"
 
 #include <openssl/evp.h>
 #include <openssl/rand.h>

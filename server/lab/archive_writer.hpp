@@ -1,0 +1,37 @@
+#pragma once
+/// @file How the outcome of a job is written to the archive: status transitions, results and
+/// the layout of a run's archived signals. One write per outcome (storage commits a run's result
+/// and signals in one transaction). Worker thread; never called with a scheduler lock held.
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/rt/job.hpp"
+#include "engine/sysid/identification_result.hpp"
+#include "storage/archive.hpp"
+
+namespace shakelab::server::lab {
+
+class ArchiveWriter {
+ public:
+  explicit ArchiveWriter(storage::Archive& archive) : archive_(archive) {}
+
+  void identification_running(std::int64_t id);
+  void identification_completed(std::int64_t id, const sysid::IdentificationResult& result);
+  void identification_failed(std::int64_t id, const std::string& why);
+
+  void run_running(std::int64_t id);
+  /// An abort that came before the run reached the loop: aborted at 0 s, no signals.
+  void run_aborted_before_start(std::int64_t id);
+  /// The run's last pass (its recording is moved out into the archived signals) and metrics.
+  /// Returns the archive status written.
+  storage::RunStatus run_finished(std::int64_t id, rt::Job& last_pass,
+                                  const nlohmann::json& metrics, double dt_s);
+  void run_failed(std::int64_t id, const std::string& why);
+
+ private:
+  storage::Archive& archive_;
+};
+
+}  // namespace shakelab::server::lab

@@ -1,0 +1,212 @@
+#include "server/lab/views.hpp"
+
+#include <sstream>
+
+#include "api/problem.hpp"
+#include "server/lab/codec.hpp"
+
+namespace shakelab::server::lab {
+using nlohmann::json;
+
+namespace {
+
+api::JobRef job_ref(const JobTicket& t) { return api::JobRef{rt::to_string(t.kind), t.id}; }
+
+api::SpecView spec_view(const storage::SpecRecord& rec) {
+  return api::SpecView{rec.id,
+                       rec.name,
+                       rec.created_at,
+                       rec.created_by,
+                       json::parse(rec.document),
+                       json::parse(rec.summary.empty() ? "null" : rec.summary)};
+}
+
+api::IdentificationView ident_view(const storage::IdentificationRecord& rec,
+                                   const std::vector<storage::Approval>& approvals) {
+  api::IdentificationView v;
+  v.id = rec.id;
+  v.status = std::string(storage::to_string(rec.status));
+  v.created_at = rec.created_at;
+  v.started_at = rec.started_at;
+  v.finished_at = rec.finished_at;
+  v.created_by = rec.created_by;
+  v.request = json::parse(rec.request);
+  v.approved = rec.approved;
+  for (const auto& a : approvals)
+    v.approvals.push_back({a.approved_by, a.approved_at, a.superseded_at});
+  if (rec.hydraulics) v.hydraulics = parse_hydraulics(*rec.hydraulics);
+  if (rec.quality) v.quality = parse_quality(*rec.quality);
+  v.error = rec.error;
+  v.progress = rec.status == storage::IdentificationStatus::kCompleted ? 1.0 : 0.0;
+  return v;
+}
+
+json run_json(const storage::RunRecord& rec) {
+  api::RunView v;
+  v.id = rec.id;
+  v.status = std::string(storage::to_string(rec.status));
+  v.spec_id = rec.spec_id;
+  v.identification_id = rec.identification_id;
+  v.level_db = rec.level_db;
+  v.created_at = rec.created_at;
+  v.started_at = rec.started_at;
+  v.finished_at = rec.finished_at;
+  v.created_by = rec.created_by;
+  v.request = json::parse(rec.request);
+  v.abort_reason = rec.abort_reason;
+  v.abort_detail = rec.abort_detail;
+  v.abort_time_s = rec.abort_time_s;
+  v.error = rec.error;
+  const bool finished =
+      rec.status != storage::RunStatus::kQueued && rec.status != storage::RunStatus::kRunning;
+  v.progress = finished ? 1.0 : 0.0;
+  json j = api::to_json(v);
+  if (rec.metrics) j["metrics"] = json::parse(*rec.metrics);
+  return j;
+}
+
+}  // namespace
+
+std::optional<api::JobRef> Views::current_job() const {
+  const auto t = s_.scheduler.current_job();
+  if (!t) return std::nullopt;
+  return job_ref(*t);
+}
+
+json Views::table() const {
+  const TableStatus st = s_.scheduler.status();
+  api::TableView t;
+  t.state = to_string(st.state);
+  t.plant = s_.plant_kind;
+  t.pace = s_.pace;
+  if (st.job) t.current_job = api::CurrentJobView{job_ref(*st.job), st.progress, st.elapsed_s};
+  t.approved_identification_id = s_.archive.identifications().approved_id();
+  if (st.fault) t.fault = api::FaultView{st.fault->reason, st.fault->detail, st.fault->at};
+  const auto s = s_.loop.stats().snapshot();
+  api::LoopFiguresView lf;
+  lf.cycles = s.cycles;
+  lf.compute_us_p50 = s.compute.p50_s * 1e6;
+  lf.compute_us_p99 = s.compute.p99_s * 1e6;
+  lf.compute_us_p999 = s.compute.p999_s * 1e6;
+  lf.compute_us_max = s.compute.max_s * 1e6;
+  lf.lateness_us_p50 = s.lateness.p50_s * 1e6;
+  lf.lateness_us_p99 = s.lateness.p99_s * 1e6;
+  lf.lateness_us_p999 = s.lateness.p999_s * 1e6;
+  lf.lateness_us_max = s.lateness.max_s * 1e6;
+  lf.overruns = s.overruns;
+  lf.longest_overrun_burst = s.longest_overrun_burst;
+  t.loop = lf;
+  json j = api::to_json(t);
+  j["loop"]["paced_cycles"] = s.paced_cycles;
+  j["loop"]["telemetry_dropped"] = s_.loop.telemetry_dropped();
+  return j;
+}
+
+json Views::spec(std::int64_t id) const {
+  auto rec = s_.archive.specs().get(id);
+  if (!rec) throw api::not_found("spec " + std::to_string(id) + " does not exist");
+  return api::to_json(spec_view(*rec));
+}
+
+json Views::specs(const api::Pagination& page) const {
+  json items = json::array();
+  for (const auto& rec :
+       s_.archive.specs().list({page.limit, page.offset}, storage::SpecFields::kFull))
+    items.push_back(api::to_json(spec_view(rec), false));
+  return api::list_to_json(std::move(items), s_.archive.specs().count(), page);
+}
+
+json Views::identification(std::int64_t id) const {
+  auto rec = s_.archive.identifications().get(id);
+  if (!rec) throw api::not_found("identification " + std::to_string(id) + " does not exist");
+  auto v = ident_view(*rec, s_.archive.identifications().approvals(id));
+  if (rec->status == storage::IdentificationStatus::kRunning)
+    v.progress = s_.scheduler.progress_of({rt::JobKind::kIdentification, id});
+  return api::to_json(v);
+}
+
+json Views::identifications(const api::Pagination& page) const {
+  json items = json::array();
+  for (const auto& rec : s_.archive.identifications().list({page.limit, page.offset}))
+    items.push_back(api::to_json(ident_view(rec, s_.archive.identifications().approvals(rec.id))));
+  return api::list_to_json(std::move(items), s_.archive.identifications().count(), page);
+}
+
+json Views::frf(std::int64_t id, int decimate) const {
+  const auto r = s_.identifications.get(id);
+  return api::frf_to_json(r->response, r->voltage_response, decimate);
+}
+
+json Views::run(std::int64_t id) const {
+  auto rec = s_.archive.runs().get(id);
+  if (!rec) throw api::not_found("run " + std::to_string(id) + " does not exist");
+  json j = run_json(*rec);
+  if (rec->status == storage::RunStatus::kRunning)
+    j["progress"] = s_.scheduler.progress_of({rt::JobKind::kRun, id});
+  return j;
+}
+
+json Views::runs(const api::Pagination& page, std::optional<std::int64_t> spec_id) const {
+  storage::RunFilter f;
+  f.spec_id = spec_id;
+  json items = json::array();
+  for (const auto& rec : s_.archive.runs().list(f, {page.limit, page.offset}))
+    items.push_back(run_json(rec));
+  return api::list_to_json(std::move(items), s_.archive.runs().count(f), page);
+}
+
+api::SignalSet Views::run_signals(std::int64_t id, const std::vector<std::string>& names) const {
+  auto rec = s_.archive.runs().get(id);
+  if (!rec) throw api::not_found("run " + std::to_string(id) + " does not exist");
+  if (rec->status == storage::RunStatus::kQueued || rec->status == storage::RunStatus::kRunning)
+    throw api::conflict("run " + std::to_string(id) +
+                        " has not finished; its signals are archived when it does");
+  std::vector<std::string> want;
+  for (const auto& n : names)
+    if (n != "t") want.push_back(n);
+  api::SignalSet set;
+  set.dt_s = s_.dt_s;
+  for (auto& s : s_.archive.runs().get_signals(id, want)) {
+    set.dt_s = s.dt_s;
+    set.signals.emplace_back(s.name, std::move(s.samples));
+  }
+  return set;
+}
+
+std::string Views::metrics_text() const {
+  std::ostringstream o;
+  const auto s = s_.loop.stats().snapshot();
+  o << "# HELP shakelab_loop_cycles_total Cycles executed by the real-time loop.\n"
+    << "# TYPE shakelab_loop_cycles_total counter\n"
+    << "shakelab_loop_cycles_total " << s.cycles << "\n"
+    << "# TYPE shakelab_loop_overruns_total counter\n"
+    << "shakelab_loop_overruns_total " << s.overruns << "\n"
+    << "# TYPE shakelab_loop_longest_overrun_burst gauge\n"
+    << "shakelab_loop_longest_overrun_burst " << s.longest_overrun_burst << "\n"
+    << "# TYPE shakelab_loop_telemetry_dropped_total counter\n"
+    << "shakelab_loop_telemetry_dropped_total " << s_.loop.telemetry_dropped() << "\n";
+  auto q = [&](const char* name, const rt::LatencySummary& l) {
+    o << "# TYPE " << name << " summary\n";
+    o << name << "{quantile=\"0.5\"} " << l.p50_s << "\n";
+    o << name << "{quantile=\"0.99\"} " << l.p99_s << "\n";
+    o << name << "{quantile=\"0.999\"} " << l.p999_s << "\n";
+    o << name << "{quantile=\"1\"} " << l.max_s << "\n";
+    o << name << "_count " << l.count << "\n";
+  };
+  q("shakelab_loop_compute_seconds", s.compute);
+  q("shakelab_loop_lateness_seconds", s.lateness);
+  o << "# TYPE shakelab_table_state gauge\n";
+  const auto st = s_.scheduler.state();
+  for (auto n :
+       {TableState::kIdle, TableState::kIdentifying, TableState::kRunning, TableState::kFault})
+    o << "shakelab_table_state{state=\"" << to_string(n) << "\"} " << (st == n ? 1 : 0) << "\n";
+  o << "# TYPE shakelab_jobs_total counter\n";
+  for (const auto& [k, v] : s_.scheduler.job_counts()) {
+    const auto bar = k.find('|');
+    o << "shakelab_jobs_total{type=\"" << k.substr(0, bar) << "\",state=\"" << k.substr(bar + 1)
+      << "\"} " << v << "\n";
+  }
+  return o.str();
+}
+
+}  // namespace shakelab::server::lab

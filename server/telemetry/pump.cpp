@@ -1,0 +1,109 @@
+#include "server/telemetry/pump.hpp"
+
+#include <chrono>
+#include <vector>
+
+namespace shakelab::server::telemetry {
+
+namespace {
+// Empty rings: look again after this. 2 ms is 20 loop cycles, far below a 40 ms frame.
+constexpr auto kIdlePeriod = std::chrono::milliseconds(2);
+}  // namespace
+
+Pump::Pump(rt::Loop& loop, Hub& hub, CurrentJob current_job, StateChanged state_changed)
+    : loop_(loop),
+      hub_(hub),
+      current_job_(std::move(current_job)),
+      state_changed_(std::move(state_changed)),
+      buf_(4096) {
+  out_.reserve(buf_.size());
+}
+
+Pump::~Pump() { stop(); }
+
+void Pump::start() {
+  if (thread_.joinable()) return;
+  stop_ = false;
+  thread_ = std::thread([this] { main(); });
+}
+
+void Pump::stop() {
+  stop_ = true;
+  if (thread_.joinable()) thread_.join();
+}
+
+void Pump::main() {
+  rt::LoopState last_state = loop_.state();
+  while (!stop_) {
+    const bool samples = drain_samples();
+    const bool events = drain_events();
+    const auto st = loop_.state();
+    if (st != last_state) {
+      last_state = st;
+      if (state_changed_) state_changed_();
+    }
+    if (!samples && !events) std::this_thread::sleep_for(kIdlePeriod);
+  }
+}
+
+bool Pump::drain_samples() {
+  auto& buf = buf_;
+  auto& out = out_;
+  bool any = false;
+  for (;;) {
+    const std::size_t n = loop_.telemetry().pop_bulk(buf.data(), buf.size());
+    if (n == 0) return any;
+    any = true;
+    const auto job = current_job_ ? current_job_() : std::nullopt;
+    const std::string type = job ? job->type : "run";
+    std::size_t i = 0;
+    while (i < n) {
+      // Frames never mix jobs: cut at every change of job id.
+      const auto id = buf[i].job_id;
+      out.clear();
+      for (; i < n && buf[i].job_id == id; ++i) {
+        const auto& s = buf[i];
+        out.push_back({s.t_s, s.aref_m_s2, s.a_m_s2, s.err_m_s2, s.x_m, s.dp_n_s, s.ysp_m, s.u_v,
+                       s.rms_err_m_s2});
+      }
+      hub_.push(out.data(), out.size(), id ? type : std::string(), static_cast<long long>(id));
+    }
+  }
+}
+
+bool Pump::drain_events() {
+  bool any = false;
+  rt::LoopEvent ev;
+  while (loop_.events().try_pop(ev)) {
+    any = true;
+    api::TelemetryEventView v;
+    v.t_s = ev.t_s;
+    const auto job = current_job_ ? current_job_() : std::nullopt;
+    if (ev.job_id)
+      v.job = api::JobRef{job ? job->type : "run", static_cast<std::int64_t>(ev.job_id)};
+    switch (ev.type) {
+      case rt::LoopEventType::kJobStarted:
+        v.event = "job_started";
+        break;
+      case rt::LoopEventType::kJobFinished:
+        hub_.flush();
+        v.event = "job_finished";
+        v.detail = rt::to_string(ev.status);
+        break;
+      case rt::LoopEventType::kInterlockTrip:
+        v.event = "interlock_trip";
+        v.reason = rt::to_string(ev.reason);
+        v.detail = api::trip_detail(rt::Trip{ev.reason, ev.value, ev.limit, ev.channel});
+        break;
+      case rt::LoopEventType::kFaultCleared:
+        v.event = "fault_cleared";
+        break;
+      default:
+        continue;
+    }
+    hub_.broadcast(api::telemetry_event(v).dump());
+  }
+  return any;
+}
+
+}  // namespace shakelab::server::telemetry
