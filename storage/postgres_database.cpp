@@ -226,7 +226,14 @@ PostgresDatabase::PostgresDatabase(const std::string& url) : Database(url) {
   }
 }
 
-PostgresDatabase::~PostgresDatabase() { PQfinish(conn_); }
+PostgresDatabase::~PostgresDatabase() {
+  // PQfinish returns before the server's backend has exited and dropped its session locks, so
+  // a successor that claims the same table at once could still see the claim: release it here.
+  if (!claims_.empty() && PQstatus(conn_) == CONNECTION_OK) {
+    PQclear(PQexec(conn_, "SELECT pg_advisory_unlock_all()"));
+  }
+  PQfinish(conn_);
+}
 
 void PostgresDatabase::ensure_connected() {
   if (PQstatus(conn_) == CONNECTION_OK) return;
