@@ -9,9 +9,12 @@
 #include <stdexcept>
 #include <string>
 
-#include "engine/control/classical.hpp"
 #include "engine/io/simulated_plant.hpp"
+#include "engine/jobs/executor.hpp"
 #include "engine/jobs/job_builder.hpp"
+#include "engine/jobs/plan.hpp"
+#include "engine/jobs/plant_setup.hpp"
+#include "engine/jobs/reference.hpp"
 #include "engine/plant/linear_model.hpp"
 #include "engine/rt/loop.hpp"
 #include "engine/signal/integration.hpp"
@@ -85,21 +88,22 @@ struct RunOut {
   RunStatus status = RunStatus::kCompleted;
   std::string reason;
   double stop_t = 0.0, peak_x = 0.0;
-  std::vector<double> a_meas;  // for the classical iteration
   RunHistory hist;
 };
 
-// One job through the real-time loop's cycle code (rt::run_blocking): the same interlocks,
-// fades and abort path as the service.
-RunOut run_job(io::SimulatedPlant& plant, rt::Job& job, io::NoiseSettings noise, bool keep) {
-  plant.set_noise(noise);
-  plant.reset();
-  const double dt = plant.dt_s();
-  TruthRecorder rec(plant, job.max_cycles(dt), keep);
+rt::LoopConfig blocking_config() {
   rt::LoopConfig cfg;
   cfg.pacing = rt::Pacing::kFast;
   cfg.lock_memory = false;
-  const rt::JobStatus st = rt::run_blocking(rec, job, cfg);
+  return cfg;
+}
+
+// One job through the real-time loop's cycle code (rt::run_blocking): the same interlocks,
+// fades and abort path as the service. The job's on_start puts the plant at rest.
+RunOut run_job(io::SimulatedPlant& plant, rt::Job& job, bool keep) {
+  const double dt = plant.dt_s();
+  TruthRecorder rec(plant, job.max_cycles(dt), keep);
+  const rt::JobStatus st = rt::run_blocking(rec, job, blocking_config());
   RunOut out;
   const std::size_t n = std::min(job.samples_executed, rec.a_.size());
   const auto& r = job.recording;
@@ -120,8 +124,6 @@ RunOut run_job(io::SimulatedPlant& plant, rt::Job& job, io::NoiseSettings noise,
                      ? "stroke_limit"
                      : std::string(rt::to_string(job.abort.trip.reason));
   }
-  out.a_meas.assign(job.setpoints.size(), 0.0);
-  std::copy_n(r.a.begin(), n, out.a_meas.begin());
   if (keep) {
     out.hist.a_m_s2.assign(rec.a_.begin(), rec.a_.begin() + static_cast<std::ptrdiff_t>(n));
     out.hist.x_m.assign(rec.x_.begin(), rec.x_.begin() + static_cast<std::ptrdiff_t>(n));
@@ -135,6 +137,34 @@ RunOut run_job(io::SimulatedPlant& plant, rt::Job& job, io::NoiseSettings noise,
     }
   }
   return out;
+}
+
+// The plan's executor for the reproduction: each pass on the simulator through the truth
+// recorder, keeping the figures of the last pass and its wall time.
+class TruthExecutor final : public jobs::Executor {
+ public:
+  explicit TruthExecutor(io::SimulatedPlant& plant) : plant_(plant) {}
+  std::unique_ptr<rt::Job> execute(std::unique_ptr<rt::Job> job) override {
+    const auto t0 = Clock::now();
+    last = run_job(plant_, *job, keep);
+    wall_s = seconds_since(t0);
+    return job;
+  }
+  bool keep = false;  ///< keep the next pass's histories
+  RunOut last;
+  double wall_s = 0.0;
+
+ private:
+  io::SimulatedPlant& plant_;
+};
+
+// Every pass starts from rest with the scenario's noise (as the service's jobs do).
+jobs::PassHooks start_with(io::SimulatedPlant& plant, io::NoiseSettings noise) {
+  jobs::PassHooks h;
+  h.prepare = [&plant, noise](rt::Job& job, int, int) {
+    job.on_start = jobs::start_from_rest(&plant, noise);
+  };
+  return h;
 }
 
 void record(ScenarioOutcome& sc, RunOut&& r, double wall, bool first) {
@@ -195,21 +225,9 @@ sysid::IdentificationResult identify_via_job(io::SimulatedPlant& plant,
                                              const rt::InterlockLimits& limits,
                                              io::NoiseSettings noise,
                                              const sysid::HydraulicLsOptions& ls) {
-  const jobs::KnownPlant known = jobs::KnownPlant::from(known_params);
-  auto job = jobs::build_identification_job(ids, known, limits, 1);
-  plant.set_noise(noise);
-  plant.reset();
-  rt::LoopConfig cfg;
-  cfg.pacing = rt::Pacing::kFast;
-  cfg.lock_memory = false;
-  const rt::JobStatus st = rt::run_blocking(plant, *job, cfg);
-  if (st != rt::JobStatus::kCompleted) {
-    std::ostringstream os;
-    os << "identification job stopped: " << rt::to_string(st) << " ("
-       << rt::to_string(job->abort.trip.reason) << " at " << job->abort.t_s << " s)";
-    throw std::runtime_error(os.str());
-  }
-  return sysid::identify_from_record(jobs::identification_record(*job, ids), ids, known_params, ls);
+  jobs::BlockingExecutor executor(plant, blocking_config());
+  return jobs::execute_identification({ids, limits, ls, 1}, known_params, executor,
+                                      start_with(plant, noise));
 }
 
 // The references and plants of the robustness table.
@@ -218,11 +236,24 @@ struct CaseSpec {
   const char* description;
   double mass_scale = 1.0, stiffness_scale = 1.0, damping = 0.05;
   int reference = 0;  // 0 random (Section 4), 1 sine sweep, 2 earthquake-like
-  // Lower edge of the reference's band for the drift-free integration of d_ref, v_ref: a
-  // property of the reference (RunInputs::band_lo_hz), not a controller tuning. 0: the
-  // Section 4 value.
-  double band_lo_hz = 0.0;
 };
+
+// Band of the drift-free integration of a case's reference: the engine's policy over the
+// reference's content (jobs::integration_band). The synthetic record (content 0.4-20 Hz) is
+// integrated from 0.2 Hz, an octave below its content as the policy says, up to the Section 4
+// band's 100 Hz rather than the policy's 25 Hz: above 25 Hz it has no content, and keeping the
+// band keeps the published figure.
+jobs::IntegrationBand case_band(const CaseSpec& cs, const Section4Options& o, double dt) {
+  switch (cs.reference) {
+    case 0:
+      return jobs::integration_band(o.reference.band_lo_hz, o.reference.band_hi_hz, dt);
+    case 1:
+      return jobs::integration_band(1.0, 80.0, dt);  // the sweep's 1-80 Hz
+    default:
+      return {0.2,
+              jobs::integration_band(o.reference.band_lo_hz, o.reference.band_hi_hz, dt).hi_hz};
+  }
+}
 constexpr CaseSpec kCases[] = {
     {"storey_mass_x0.5", "storey mass x0.5, Section 4 reference", 0.5, 1.0, 0.05, 0},
     {"storey_mass_x2", "storey mass x2, Section 4 reference", 2.0, 1.0, 0.05, 0},
@@ -235,7 +266,7 @@ constexpr CaseSpec kCases[] = {
      1.0, 0.05, 1},
     {"earthquake_0.5g",
      "synthetic earthquake: 0.4-20 Hz filtered noise, 2 s rise / 6 s strong / decay, 0.5 g peak",
-     1.0, 1.0, 0.05, 2, 0.2},
+     1.0, 1.0, 0.05, 2},
 };
 
 }  // namespace
@@ -294,6 +325,8 @@ Section4Result run_paper_section4(const Section4Options& opt) {
   const double dt = opt.plant.dt_s;
   const jobs::KnownPlant known = jobs::KnownPlant::from(opt.plant);
   const rt::InterlockLimits limits = limits_of(opt);
+  const jobs::IntegrationBand band =
+      jobs::integration_band(opt.reference.band_lo_hz, opt.reference.band_hi_hz, dt);
 
   const char* names[] = {"fl_no_tvc",
                          "fl_tvc",
@@ -352,8 +385,8 @@ Section4Result run_paper_section4(const Section4Options& opt) {
     auto inputs = [&](control::ControllerKind kind, control::Variant v, control::TvcGains g) {
       jobs::RunInputs in;
       in.a_ref_m_s2 = a_ref;
-      in.band_lo_hz = opt.integration_band_lo_hz;
-      in.band_hi_hz = opt.integration_band_hi_hz;
+      in.band_lo_hz = band.lo_hz;
+      in.band_hi_hz = band.hi_hz;
       in.controller.kind = kind;
       in.controller.variant = v;
       in.controller.tvc = g;
@@ -375,16 +408,18 @@ Section4Result run_paper_section4(const Section4Options& opt) {
         if (!sc) return;
         const auto in = inputs(tvc ? control::ControllerKind::kFlTvc : control::ControllerKind::kFl,
                                variant, gains);
-        auto job = jobs::build_run_job(in, known, &id, job_id++);
-        const auto t = Clock::now();
-        RunOut r = run_job(plant, *job, {noise, noise_seed}, keep);
+        TruthExecutor ex(plant);
+        ex.keep = keep;
+        const auto run = jobs::execute_run(jobs::plan_run(in, job_id++), known, &id, ex,
+                                           start_with(plant, {noise, noise_seed}));
+        const rt::Job& job = *run.last;
         if (keep) {
-          r.hist.y_des_m.clear();  // Eq 19's demand is internal to the controller
-          sc->drive.resize(job->setpoints.size());
-          for (std::size_t i = 0; i < job->setpoints.size(); ++i)
-            sc->drive[i] = job->setpoints[i].dp_des_n_s;
+          ex.last.hist.y_des_m.clear();  // Eq 19's demand is internal to the controller
+          sc->drive.resize(job.setpoints.size());
+          for (std::size_t i = 0; i < job.setpoints.size(); ++i)
+            sc->drive[i] = job.setpoints[i].dp_des_n_s;
         }
-        record(*sc, std::move(r), seconds_since(t), keep);
+        record(*sc, std::move(ex.last), ex.wall_s, keep);
       };
       const std::uint64_t ns = seed * 104729;
       run_fl("fl_no_tvc", id_clean, false, false, opt.gains, ns + 1);
@@ -400,36 +435,35 @@ Section4Result run_paper_section4(const Section4Options& opt) {
       ScenarioOutcome* c1 = scenario(scs, "classical_iter1");
       ScenarioOutcome* c5 = scenario(scs, "classical_iter5");
       if (c1 || c5) {
-        const auto convolution =
-            imp ? control::DriveConvolution::kLinear : control::DriveConvolution::kCircular;
-        std::vector<double> drive;  // empty: build_run_job computes d0 = IF a_ref
-        const int iters = c5 ? opt.classical_iterations : 1;
-        for (int it = 1; it <= iters; ++it) {
-          auto in = inputs(control::ControllerKind::kClassical, variant, opt.gains);
-          in.drive_v = drive;
-          auto job = jobs::build_run_job(in, known, &id_clean, job_id++);
-          if (drive.empty()) {
-            drive.resize(job->setpoints.size());
-            for (std::size_t i = 0; i < drive.size(); ++i) drive[i] = job->setpoints[i].u_ff_v;
+        // The service's classical plan (jobs::execute_run): each pass's drive follows from the
+        // one before by jobs::next_classical_drive.
+        auto in = inputs(control::ControllerKind::kClassical, variant, opt.gains);
+        in.controller.classical_iterations = c5 ? opt.classical_iterations : 1;
+        const auto plan = jobs::plan_run(in, job_id);
+        job_id += static_cast<std::uint64_t>(plan.passes);
+        TruthExecutor ex(plant);
+        jobs::PassHooks hooks = start_with(plant, {false, ns + 5});
+        const auto set_up = hooks.prepare;
+        hooks.prepare = [&](rt::Job& job, int pass, int passes) {
+          set_up(job, pass, passes);
+          ex.keep = keep && (pass == 0 || pass + 1 == passes);
+        };
+        hooks.finished = [&](const rt::Job& job, int pass) {
+          std::vector<double> drive;
+          if (keep) {
+            drive.resize(job.setpoints.size());
+            for (std::size_t i = 0; i < drive.size(); ++i) drive[i] = job.setpoints[i].u_ff_v;
           }
-          const auto t = Clock::now();
-          const bool keep_this = keep && (it == 1 || it == iters);
-          RunOut r = run_job(plant, *job, {false, ns + 5}, keep_this);
-          const double wall = seconds_since(t);
-          std::vector<double> a_meas = r.a_meas;
-          if (it == 1 && c1) {
-            record(*c1, RunOut(r), wall, keep);
+          if (pass == 0 && c1) {
+            record(*c1, RunOut(ex.last), ex.wall_s, keep);
             if (keep) c1->drive = drive;
           }
-          if (it == iters && c5) {
-            record(*c5, std::move(r), wall, keep);
-            if (keep) c5->drive = drive;
+          if (pass + 1 == plan.passes && c5) {
+            record(*c5, std::move(ex.last), ex.wall_s, keep);
+            if (keep) c5->drive = std::move(drive);
           }
-          if (it < iters) {
-            drive = control::classical_next_drive(drive, a_ref, a_meas, opt.classical_gain, dt,
-                                                  id_clean.voltage_response, convolution);
-          }
-        }
+        };
+        (void)jobs::execute_run(plan, known, &id_clean, ex, hooks);
       }
     }
 
@@ -463,19 +497,19 @@ Section4Result run_paper_section4(const Section4Options& opt) {
             cs.reference == 0
                 ? a_ref
                 : robustness_reference(cs.reference, opt.reference.duration_s, dt, cseed);
-        const auto stats = signal::reference_stats(
-            a, dt, cs.band_lo_hz > 0.0 ? cs.band_lo_hz : opt.integration_band_lo_hz,
-            opt.integration_band_hi_hz);
+        const jobs::IntegrationBand cband = case_band(cs, opt, dt);
+        const auto stats = signal::reference_stats(a, dt, cband.lo_hz, cband.hi_hz);
         rc.reference_peak_accel_m_s2 = stats.peak_accel_m_s2;
         rc.reference_peak_displacement_m = stats.peak_displacement_m;
         auto run_case = [&](ScenarioOutcome& sc, control::Variant v, control::TvcGains g) {
           auto in = inputs(control::ControllerKind::kFlTvc, v, g);
           in.a_ref_m_s2 = a;
-          if (cs.band_lo_hz > 0.0) in.band_lo_hz = cs.band_lo_hz;
-          auto job = jobs::build_run_job(in, known, &id, job_id++);
-          const auto t = Clock::now();
-          RunOut r = run_job(case_plant, *job, {true, cseed + 29}, false);
-          record(sc, std::move(r), seconds_since(t), false);
+          in.band_lo_hz = cband.lo_hz;
+          in.band_hi_hz = cband.hi_hz;
+          TruthExecutor ex(case_plant);
+          (void)jobs::execute_run(jobs::plan_run(in, job_id++), known, &id, ex,
+                                  start_with(case_plant, {true, cseed + 29}));
+          record(sc, std::move(ex.last), ex.wall_s, false);
         };
         run_case(rc.paper, control::Variant::kPaper, opt.gains);
         run_case(rc.improved, control::Variant::kImproved, opt.gains);
@@ -484,8 +518,7 @@ Section4Result run_paper_section4(const Section4Options& opt) {
     }
 
     if (first) {
-      res.reference = signal::reference_stats(a_ref, dt, opt.integration_band_lo_hz,
-                                              opt.integration_band_hi_hz);
+      res.reference = signal::reference_stats(a_ref, dt, band.lo_hz, band.hi_hz);
       res.noise_free.result = std::move(id_clean);
       res.noisy.result = std::move(id_noisy);
       for (auto* o : {&res.noise_free, &res.noisy}) {
@@ -495,8 +528,8 @@ Section4Result run_paper_section4(const Section4Options& opt) {
         o->voltage_model = plant::accel_over_voltage(plant::linearize_mid_stroke(opt.plant), f);
       }
       if (opt.keep_histories) {
-        const signal::IntegratedMotion mot = signal::integrate_band_limited(
-            a_ref, dt, opt.integration_band_lo_hz, opt.integration_band_hi_hz);
+        const signal::IntegratedMotion mot =
+            signal::integrate_band_limited(a_ref, dt, band.lo_hz, band.hi_hz);
         res.a_ref_m_s2 = a_ref;
         res.d_ref_m = mot.displacement;
         res.v_ref_m_s = mot.velocity;

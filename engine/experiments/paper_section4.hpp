@@ -20,10 +20,8 @@ struct Section4Options {
   plant::PlantParams plant;                      ///< Table 1
   sysid::IdentificationSettings identification;  ///< 16 x 20 s, 0.1-100 Hz, 20 mV (3.2.1)
   signal::RandomReferenceSpec reference;         ///< 1-80 Hz, 20 s, Hann, 25 m/s^2 peak (4.1)
-  /// Band of the drift-free integration a_ref -> v_ref, d_ref for the TVC: a little wider
-  /// than the reference band, so the Hann window's spectral spread is kept.
-  double integration_band_lo_hz = 0.5;
-  double integration_band_hi_hz = 100.0;
+  // The drift-free integration a_ref -> v_ref, d_ref takes the band jobs::integration_band
+  // gives the reference (0.5-100 Hz for 1-80 Hz), as a spec's reference in the service does.
   int seeds = 1;                ///< independent repetitions (reference, excitation, noise)
   std::uint64_t base_seed = 1;  ///< seed of repetition i is base_seed + i
   control::TvcGains gains{1.0, 0.5, 0.25};      ///< Sections 4.1-4.2
@@ -135,8 +133,9 @@ struct Section4Result {
 [[nodiscard]] std::vector<double> robustness_reference(int kind, double duration_s, double dt_s,
                                                        std::uint64_t seed);
 
-/// Runs everything. Every job is built by jobs::build_run_job / build_identification_job and
-/// executed by rt::run_blocking: the reproduction and the service run the same code.
+/// Runs everything. Every identification and run is a jobs plan (plan.hpp) executed pass by
+/// pass with the loop's cycle code in this thread (rt::run_blocking): the reproduction and the
+/// service run the same plans, the classical iterations included.
 /// Throws std::invalid_argument on bad options.
 [[nodiscard]] Section4Result run_paper_section4(const Section4Options& options);
 

@@ -27,14 +27,14 @@ KnownPlant KnownPlant::from(const plant::PlantParams& p) {
   return k;
 }
 
-namespace {
-
 control::DriveConvolution convolution_of(control::Variant v) {
   // The paper convolves circularly over the block; the wrap of the building's response tail
   // back to t = 0 is a force bias that makes the table drift (model.md). Zero padding removes it.
   return v == control::Variant::kPaper ? control::DriveConvolution::kCircular
                                        : control::DriveConvolution::kLinear;
 }
+
+namespace {
 
 void require_identification(const sysid::IdentificationResult* ident, const char* kind) {
   if (!ident) {

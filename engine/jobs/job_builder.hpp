@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "engine/control/controller_config.hpp"
+#include "engine/control/drive.hpp"
 #include "engine/plant/plant_params.hpp"
 #include "engine/rt/job.hpp"
 #include "engine/sysid/identification_record.hpp"
@@ -44,6 +45,10 @@ struct KnownPlant {
   double end_stop_m = 0.1502;  ///< v0/Aw of the actuator's data sheet
   static KnownPlant from(const plant::PlantParams& p);
 };
+
+/// How a variant convolves a drive with an inverse response: circularly over the block (the
+/// paper), or linearly, zero-padded (improved: no wrap of the response tail back to t = 0).
+[[nodiscard]] control::DriveConvolution convolution_of(control::Variant variant);
 
 /// A run job: reference -> drive (FL: IF x FFT(a_ref); classical: voltage IF x FFT(a_ref) or
 /// the given drive; open loop: the drive) -> setpoints, controller, limits. `ident` is needed

@@ -2,15 +2,14 @@
 
 #include <spdlog/spdlog.h>
 
+#include "api/engine_reference.hpp"
 #include "api/identification_request.hpp"
 #include "api/mapping.hpp"
 #include "api/problem.hpp"
 #include "api/run_request.hpp"
-#include "engine/control/classical.hpp"
-#include "engine/jobs/job_builder.hpp"
+#include "engine/jobs/plan.hpp"
 #include "engine/jobs/plant_setup.hpp"
-#include "engine/sysid/identification.hpp"
-#include "server/lab/reference_builder.hpp"
+#include "engine/jobs/reference.hpp"
 #include "server/lab/settings.hpp"
 
 namespace shakelab::server::lab {
@@ -18,10 +17,10 @@ using nlohmann::json;
 
 namespace {
 
-std::optional<Fault> fault_of(const rt::Job& job) {
-  if (job.status != rt::JobStatus::kAborted || job.abort.trip.reason == rt::TripReason::kOperator)
+std::optional<Fault> fault_of(rt::JobStatus status, const rt::AbortInfo& abort) {
+  if (status != rt::JobStatus::kAborted || abort.trip.reason == rt::TripReason::kOperator)
     return std::nullopt;
-  return Fault{rt::to_string(job.abort.trip.reason), api::trip_detail(job.abort.trip),
+  return Fault{rt::to_string(abort.trip.reason), api::trip_detail(abort.trip),
                storage::now_rfc3339()};
 }
 
@@ -55,31 +54,42 @@ void JobWork::fail(const JobTicket& t, const std::string& why) {
     writer_.run_failed(t.id, why);
 }
 
+jobs::PassHooks JobWork::hooks(JobControl& control, io::NoiseSettings noise,
+                               std::optional<rt::Pacing> pacing) const {
+  jobs::PassHooks h;
+  h.prepare = [this, &control, noise, pacing](rt::Job& job, int index, int count) {
+    job.on_start = jobs::start_from_rest(simulation_, noise);
+    if (pacing) job.pacing = pacing;
+    control.begin_pass(index, count);
+  };
+  h.stop_requested = [&control] { return control.abort_requested(); };
+  h.finished = [](const rt::Job& job, int) {
+    if (job.status == rt::JobStatus::kRefused)
+      throw std::runtime_error(std::string("the loop refused the ") + rt::to_string(job.kind) +
+                               " (busy or in fault)");
+  };
+  return h;
+}
+
 JobEnd JobWork::identification(std::int64_t id, JobControl& control) {
   auto rec = archive_.identifications().get(id);
   if (!rec) return {"failed", std::nullopt};
   const auto req = api::parse_identification_request(json::parse(rec->request), cfg_.identification,
                                                      identification_limits(cfg_));
   writer_.identification_running(id);
-  const auto known = jobs::KnownPlant::from(cfg_.plant);
-  auto job = jobs::build_identification_job(req.settings, known, interlock_limits(cfg_),
-                                            static_cast<std::uint64_t>(id));
-  job->on_start = jobs::start_from_rest(simulation_, {req.simulation.noise, req.simulation.seed});
-  control.begin_pass(0, 1);
-  auto done = control.executor().execute(std::move(job));
-  if (done->status == rt::JobStatus::kRefused)
-    throw std::runtime_error("the loop refused the identification (busy or in fault)");
-  if (done->status != rt::JobStatus::kCompleted) {
-    const std::string why = "identification stopped: " + api::trip_detail(done->abort.trip);
+  const jobs::IdentificationPlan plan{
+      req.settings, interlock_limits(cfg_), {}, static_cast<std::uint64_t>(id)};
+  std::shared_ptr<const sysid::IdentificationResult> result;
+  try {
+    result = std::make_shared<const sysid::IdentificationResult>(jobs::execute_identification(
+        plan, cfg_.plant, control.executor(),
+        hooks(control, {req.simulation.noise, req.simulation.seed}, std::nullopt)));
+  } catch (const jobs::JobStopped& e) {
+    const std::string why = "identification stopped: " + api::trip_detail(e.abort.trip);
     spdlog::error("identification {} failed: {}", id, why);
     writer_.identification_failed(id, why);
-    return {"failed", fault_of(*done)};
+    return {"failed", fault_of(e.status, e.abort)};
   }
-  // Post-processing runs here, off the loop.
-  const auto record = jobs::identification_record(*done, req.settings);
-  done.reset();
-  auto result = std::make_shared<const sysid::IdentificationResult>(
-      sysid::identify_from_record(record, req.settings, cfg_.plant));
   writer_.identification_completed(id, *result);
   identifications_.put(id, result);
   spdlog::info("identification {} completed: min coherence {:.3f} in {}-{} Hz", id,
@@ -104,68 +114,34 @@ JobEnd JobWork::run(std::int64_t id, JobControl& control) {
   writer_.run_running(id);
 
   const double dt = cfg_.plant.dt_s;
-  const auto ref = build_reference(spec, dt);
-  jobs::RunInputs in;
-  in.a_ref_m_s2 = ref.a_m_s2;
-  in.band_lo_hz = ref.band_lo_hz;
-  in.band_hi_hz = ref.band_hi_hz;
-  in.controller = spec.controller.config;
-  in.level_scale = api::level_gain(spec.level_db);
+  jobs::RunInputs in = api::run_inputs(spec, dt);
   in.fade_in_s = cfg_.controller.fade_in_s;
   in.fade_out_s = cfg_.controller.fade_out_s;
   in.limits = interlock_limits(cfg_);
   in.limits.rms_abort_m_s2 = spec.acceptance.abort_accel_error_rms_m_s2.value_or(0.0);
-  if (spec.controller.config.kind == control::ControllerKind::kOpenLoop) {
-    in.drive_v = drive_at(spec.controller.drive, dt);
+  if (spec.controller.config.kind == control::ControllerKind::kOpenLoop)
     in.fade_in_s = in.fade_out_s = 0.0;  // a drive file is played as is
-  }
-  const auto known = jobs::KnownPlant::from(cfg_.plant);
-  const int iterations = spec.controller.config.kind == control::ControllerKind::kClassical
-                             ? std::max(1, spec.controller.config.classical_iterations)
-                             : 1;
+  std::optional<rt::Pacing> pacing;
+  if (rq.pace)
+    pacing = *rq.pace == api::Pace::kRealtime ? rt::Pacing::kRealtime : rt::Pacing::kFast;
   const io::NoiseSettings noise{rq.simulation && rq.simulation->noise,
                                 rq.simulation ? rq.simulation->seed : 1};
-  std::unique_ptr<rt::Job> done;
-  json iteration_log = json::array();
-  for (int it = 0; it < iterations; ++it) {
-    auto job = jobs::build_run_job(in, known, ident.get(), static_cast<std::uint64_t>(id));
-    job->on_start = jobs::start_from_rest(simulation_, noise);
-    if (rq.pace)
-      job->pacing = *rq.pace == api::Pace::kRealtime ? rt::Pacing::kRealtime : rt::Pacing::kFast;
-    control.begin_pass(it, iterations);
-    done = control.executor().execute(std::move(job));
-    if (done->status == rt::JobStatus::kRefused)
-      throw std::runtime_error("the loop refused the run (busy or in fault)");
-    const auto m = jobs::run_metrics(*done, dt);
-    iteration_log.push_back({{"iteration", it + 1},
-                             {"accel_error_rms_m_s2", m.accel_error_rms_m_s2},
-                             {"status", rt::to_string(done->status)}});
-    if (done->status != rt::JobStatus::kCompleted || it + 1 == iterations) break;
-    if (control.abort_requested()) break;
-    // Classical iteration (Section 4.2): d(n+1) = d(n) + k IF (aref - a(n)), over the
-    // tracking samples; the measured response is divided by the level the drive was played at.
-    // The error is taken against the reference as played (faded in and out), so the fades
-    // are not mistaken for tracking error and pumped up pass after pass.
-    const auto& r = done->recording;
-    const std::size_t n = in.a_ref_m_s2.size();
-    std::vector<double> drive(n), a_meas(n, 0.0), a_played(n, 0.0);
-    for (std::size_t i = 0; i < n; ++i) {
-      drive[i] = done->setpoints[i].u_ff_v;
-      if (i < r.samples) {
-        a_meas[i] = r.a[i] / in.level_scale;
-        a_played[i] = r.aref[i] / in.level_scale;
-      }
-    }
-    in.drive_v = control::classical_next_drive(drive, a_played, a_meas,
-                                               spec.controller.config.classical_gain, dt,
-                                               ident->voltage_response);
-  }
-
-  const auto m = jobs::run_metrics(*done, dt);
+  const auto plan = jobs::plan_run(std::move(in), static_cast<std::uint64_t>(id));
+  auto outcome = jobs::execute_run(plan, jobs::KnownPlant::from(cfg_.plant), ident.get(),
+                                   control.executor(), hooks(control, noise, pacing));
+  rt::Job& done = *outcome.last;
+  const auto& m = outcome.passes.back().metrics;
   json metrics = api::to_json(to_view(m, spec));
-  if (iterations > 1) metrics["iterations"] = iteration_log;
-  const auto fault = fault_of(*done);
-  const auto status = writer_.run_finished(id, *done, metrics, dt);
+  if (plan.passes > 1) {
+    json log = json::array();
+    for (const auto& p : outcome.passes)
+      log.push_back({{"iteration", p.index + 1},
+                     {"accel_error_rms_m_s2", p.metrics.accel_error_rms_m_s2},
+                     {"status", rt::to_string(p.status)}});
+    metrics["iterations"] = std::move(log);
+  }
+  const auto fault = fault_of(done.status, done.abort);
+  const auto status = writer_.run_finished(id, done, metrics, dt);
   spdlog::info("run {} {}: rms error {:.4f} m/s^2 over {:.2f} s", id, storage::to_string(status),
                m.accel_error_rms_m_s2, m.duration_s);
   return {std::string(storage::to_string(status)), fault};

@@ -1,8 +1,11 @@
 #pragma once
-/// @file What the worker does with one ticket: read the request from the archive, build the
-/// engine's jobs, execute them through the scheduler's executor, post-process, archive the
-/// outcome. Worker thread only.
+/// @file What the worker does with one ticket: read the request from the archive, make the
+/// engine's plan of it (engine/jobs/plan: the same plans `shakelab reproduce` runs), execute it
+/// through the scheduler's executor, archive the outcome. Worker thread only.
+#include <optional>
+
 #include "engine/io/simulation_control.hpp"
+#include "engine/jobs/plan.hpp"
 #include "server/config/config.hpp"
 #include "server/lab/archive_writer.hpp"
 #include "server/lab/identification_cache.hpp"
@@ -27,6 +30,9 @@ class JobWork {
   void fail(const JobTicket& t, const std::string& why);
 
  private:
+  /// Every pass of a job: its plant setup and pacing, the scheduler's progress and abort.
+  jobs::PassHooks hooks(JobControl& control, io::NoiseSettings noise,
+                        std::optional<rt::Pacing> pacing) const;
   JobEnd identification(std::int64_t id, JobControl& control);
   JobEnd run(std::int64_t id, JobControl& control);
 

@@ -1,9 +1,9 @@
 #include "server/lab/lab.hpp"
 
+#include "api/engine_reference.hpp"
 #include "api/identification_request.hpp"
 #include "api/problem.hpp"
 #include "api/run_request.hpp"
-#include "server/lab/reference_builder.hpp"
 #include "server/lab/settings.hpp"
 #include "server/telemetry/hub.hpp"
 #include "storage/errors.hpp"
@@ -81,8 +81,7 @@ json Lab::create_spec(const json& body, const http::Caller& who) {
   api::SpecDocument spec = api::parse_spec(body, limits);
   api::ReferenceSummary summary;
   if (spec.reference) {
-    const auto ref = build_reference(spec, cfg_.plant.dt_s);
-    summary = summarize(spec, ref, cfg_.plant.dt_s);
+    summary = api::reference_summary(spec, cfg_.plant.dt_s);
     api::check_reference_physics(spec, summary, limits);
   }
   storage::NewSpec ns;

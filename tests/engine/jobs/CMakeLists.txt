@@ -1,0 +1,3 @@
+# Plans and executors: one orchestration path for the service and the reproduction.
+shakelab_gtest(test_jobs_plan SOURCES test_plan_executors.cpp test_reference.cpp
+  LIBS shakelab_engine LABELS engine jobs)
