@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <regex>
 
+#include "api/utf8.hpp"
+
 namespace shakelab::api {
 namespace {
 
@@ -56,7 +58,7 @@ At2Record parse_at2(std::string_view text) {
   if (units.find("ACCELERATION") == std::string::npos ||
       units.find("UNITS OF G") == std::string::npos) {
     throw At2Error(3, "expected 'ACCELERATION TIME SERIES IN UNITS OF G', got '" +
-                          std::string(lines[2]) + "'");
+                          printable(lines[2], 80) + "'");
   }
 
   // Header line 4, either form. Numbers like ".0100" have no leading digit.
@@ -67,14 +69,21 @@ At2Record parse_at2(std::string_view text) {
       R"(^\s*([0-9]+)\s+([0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)\s+NPTS\s*,\s*DT.*$)",
       std::regex::icase);
   const std::string header(lines[3]);
+  // std::regex matches recursively, one frame per character: a megabyte-long line would
+  // overflow the stack. A real header line is under 80 characters.
+  if (header.size() > 256) {
+    throw At2Error(4,
+                   "the NPTS/DT line is " + std::to_string(header.size()) +
+                       " characters long; expected 'NPTS=  N, DT=  dt SEC' or 'N  dt  NPTS, DT'");
+  }
   std::smatch m;
   if (std::regex_match(header, m, kNewer)) {
     rec.header_form = At2Record::HeaderForm::kNewerKeyValue;
   } else if (std::regex_match(header, m, kOlder)) {
     rec.header_form = At2Record::HeaderForm::kOlderNumbersFirst;
   } else {
-    throw At2Error(4,
-                   "expected 'NPTS=  N, DT=  dt SEC' or 'N  dt  NPTS, DT', got '" + header + "'");
+    throw At2Error(4, "expected 'NPTS=  N, DT=  dt SEC' or 'N  dt  NPTS, DT', got '" +
+                          printable(header, 80) + "'");
   }
   const unsigned long long npts = std::strtoull(m[1].str().c_str(), nullptr, 10);
   rec.dt_s = std::strtod(m[2].str().c_str(), nullptr);
@@ -85,6 +94,11 @@ At2Record parse_at2(std::string_view text) {
     throw At2Error(4, "DT = " + m[2].str() + " s must be > 0");
   }
   rec.npts = static_cast<std::size_t>(npts);
+  // Every value takes at least two bytes ("0 "): NPTS beyond that cannot be in the text, and
+  // reserving it would let a 100-byte file claim 800 MB.
+  if (rec.npts > text.size() / 2 + 1) {
+    throw At2Error(4, "NPTS = " + m[1].str() + " is more values than the text can hold");
+  }
   rec.accel_m_s2.reserve(rec.npts);
 
   for (std::size_t li = 4; li < lines.size(); ++li) {
@@ -103,10 +117,10 @@ At2Record parse_at2(std::string_view text) {
         std::string tok(p, std::find_if(p, end, [](char c) {
                           return std::isspace(static_cast<unsigned char>(c));
                         }));
-        throw At2Error(li + 1, "'" + tok + "' is not a number");
+        throw At2Error(li + 1, "'" + printable(tok, 40) + "' is not a number");
       }
       if (!std::isfinite(g) || errno == ERANGE) {
-        throw At2Error(li + 1, "value '" + std::string(p, static_cast<const char*>(stop)) +
+        throw At2Error(li + 1, "value '" + printable(std::string_view(p, stop - p), 40) +
                                    "' is not a finite number");
       }
       if (rec.accel_m_s2.size() == rec.npts) {

@@ -1,5 +1,8 @@
 #include "api/identification_request.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "api/json_body.hpp"
 #include "api/problem.hpp"
 
@@ -90,6 +93,26 @@ IdentificationRequest parse_identification_request(const json& body,
   s.duty_cycle = value_or<double>(body, "/duty_cycle", s.duty_cycle);
   if (!(s.duty_cycle > 0.0) || s.duty_cycle > 1.0) {
     fail("/duty_cycle", "/duty_cycle = " + fmt_num(s.duty_cycle) + " must be in (0, 1]");
+  }
+  // A block must be long enough for the band: at least 16 samples (the engine's minimum) and
+  // at least kMinBandBins frequency bins of 1/block_duration_s inside the band, or the FRF
+  // has nothing to estimate; and the excited part of each block needs 16 samples too (a
+  // duty cycle of 1e-9 excites nothing and the excitation becomes 0/0).
+  constexpr double kMinBandBins = 8.0;
+  const double block_samples = s.block_duration_s / limits.dt_s;
+  const double bins = s.block_duration_s * (s.band_hi_hz - s.band_lo_hz);
+  if (block_samples < 16.0 || bins < kMinBandBins) {
+    const double need = std::max(16.0 * limits.dt_s, kMinBandBins / (s.band_hi_hz - s.band_lo_hz));
+    fail("/block_duration_s", "/block_duration_s = " + fmt_num(s.block_duration_s) +
+                                  " s is too short for the band [" + fmt_num(s.band_lo_hz) + ", " +
+                                  fmt_num(s.band_hi_hz) + "] Hz: a block needs at least " +
+                                  fmt_num(need) + " s (16 samples and 8 frequency bins in band)");
+  }
+  if (s.duty_cycle * block_samples < 16.0) {
+    fail("/duty_cycle", "/duty_cycle = " + fmt_num(s.duty_cycle) + " excites " +
+                            fmt_num(std::round(s.duty_cycle * block_samples)) +
+                            " samples of each block; at least 16 are needed (duty_cycle >= " +
+                            fmt_num(16.0 / block_samples) + ")");
   }
   s.coherence_floor = value_or<double>(body, "/coherence_floor", s.coherence_floor);
   if (!(s.coherence_floor >= 0.0) || !(s.coherence_floor < 1.0)) {

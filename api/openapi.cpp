@@ -115,11 +115,11 @@ json schemas() {
   s["RecordSamplesReference"] =
       object({{"kind", str_enum({"record"}, "recorded acceleration")},
               {"format", str_enum({"samples"}, "default samples")},
-              {"dt_s", num_range("sample period of accel_m_s2", 0, true, std::nullopt)},
+              {"dt_s", num_range("sample period of accel_m_s2, s", 1e-6, false, 1.0)},
               {"accel_m_s2",
                [] {
                  json j = num_array("finite samples, m/s^2 (before scale); duration at most 600 s");
-                 j["minItems"] = 1;
+                 j["minItems"] = 4;
                  return j;
                }()},
               {"scale", num_range("factor on the samples; default 1", 0, true, std::nullopt)}},
@@ -145,17 +145,18 @@ json schemas() {
                     {"description",
                      "selected by kind (and format for records); the reference "
                      "is optional for an open_loop controller"}};
-  s["TvcGains"] =
-      object({{"kd", num_range("V/m (Eq 24); default from config", 0, false, std::nullopt)},
-              {"kv", num_range("V/(m/s)", 0, false, std::nullopt)},
-              {"ka", num_range("V/(m/s^2)", 0, false, std::nullopt)}},
-             {});
+  s["TvcGains"] = object({{"kd", num_range("V/m (Eq 24); default from config", 0, false, 100)},
+                          {"kv", num_range("V/(m/s)", 0, false, 100)},
+                          {"ka", num_range("V/(m/s^2)", 0, false, 100)}},
+                         {});
   s["FlTvcController"] = object(
       {{"kind", str_enum({"fl_tvc"}, "feedback linearization + IF drive + parallel TVC")},
        {"variant", str_enum({"paper", "improved"}, "default from config")},
        {"tvc_gains", ref("TvcGains")},
        {"velocity_crossover_hz",
-        num_range("complementary filter of x and a; default from config", 0, true, std::nullopt)}},
+        num_range("complementary filter of x and a, at most 1 % of the control rate (100 Hz at "
+                  "10 kHz); default from config",
+                  0, true, std::nullopt)}},
       {"kind"});
   s["FlTvcController"]["example"] = {{"kind", "fl_tvc"},
                                      {"variant", "paper"},
@@ -167,15 +168,16 @@ json schemas() {
   s["ClassicalController"] = object(
       {{"kind", str_enum({"classical"}, "voltage drive from the voltage IF, iterated")},
        {"iterations", {{"type", "integer"}, {"minimum", 1}, {"maximum", 20}, {"default", 1}}},
-       {"gain", num_range("k of d(n+1) = d(n) + k IF e(n); default 0.5", 0, true, 2)}},
+       {"gain",
+        num_range("k of d(n+1) = d(n) + k IF e(n) (2 diverges); default 0.5", 0, true, 2, true)}},
       {"kind"});
   s["ClassicalController"]["example"] = {{"kind", "classical"}, {"iterations", 1}, {"gain", 0.5}};
   s["OpenLoopDrive"] =
-      object({{"dt_s", num_range("sample period of samples_v", 0, true, std::nullopt)},
+      object({{"dt_s", num_range("sample period of samples_v, s", 1e-6, false, 1.0)},
               {"samples_v",
                [] {
                  json j = num_array("servovalve voltage, each within the valve limit (+/-10 V)");
-                 j["minItems"] = 1;
+                 j["minItems"] = 4;
                  j["items"] = {{"type", "number"}, {"minimum", -10}, {"maximum", 10}};
                  return j;
                }()}},
@@ -185,7 +187,8 @@ json schemas() {
               {"drive", ref("OpenLoopDrive")}},
              {"kind", "drive"});
   s["OpenLoopController"]["example"] = {
-      {"kind", "open_loop"}, {"drive", {{"dt_s", 0.0001}, {"samples_v", {0.0, 0.01, 0.0}}}}};
+      {"kind", "open_loop"},
+      {"drive", {{"dt_s", 0.0001}, {"samples_v", {0.0, 0.01, 0.02, 0.01, 0.0}}}}};
   s["Controller"] = {{"oneOf",
                       {ref("FlTvcController"), ref("FlController"), ref("ClassicalController"),
                        ref("OpenLoopController")}},

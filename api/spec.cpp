@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "api/at2.hpp"
@@ -30,6 +31,21 @@ void check_duration(const std::string& p, double duration_s, const SpecLimits& l
   if (duration_s > limits.max_duration_s) {
     fail(p, p + " = " + fmt_num(duration_s) + " s exceeds the longest allowed " +
                 fmt_num(limits.max_duration_s) + " s");
+  }
+}
+
+void check_record_step(const std::string& p, const std::string& name, double dt_s,
+                       const SpecLimits& limits) {
+  if (!(dt_s >= limits.min_record_dt_s && dt_s <= limits.max_record_dt_s)) {
+    fail(p, name + " = " + fmt_num(dt_s) + " s: the sample period must be in [" +
+                fmt_num(limits.min_record_dt_s) + ", " + fmt_num(limits.max_record_dt_s) + "] s");
+  }
+}
+
+void check_record_length(const std::string& p, std::size_t n, const SpecLimits& limits) {
+  if (n < limits.min_record_samples) {
+    fail(p, p + " holds " + std::to_string(n) + " samples, at least " +
+                std::to_string(limits.min_record_samples) + " are needed");
   }
 }
 
@@ -116,17 +132,28 @@ RecordReference parse_record(const json& body, const SpecLimits& limits) {
     } catch (const At2Error& e) {
       fail(r + "/text", r + "/text: not a valid PEER NGA .AT2 file: " + e.what());
     }
+    check_record_step(r + "/text", "DT", ref.dt_s, limits);
+    check_record_length(r + "/text", ref.accel_m_s2.size(), limits);
   } else {
     reject_unknown_keys(body, r, {"kind", "format", "dt_s", "accel_m_s2", "scale"});
     ref.format = RecordFormat::kSamples;
     ref.dt_s = positive(body, r + "/dt_s", "s");
+    check_record_step(r + "/dt_s", r + "/dt_s", ref.dt_s, limits);
     ref.accel_m_s2 = require<std::vector<double>>(body, r + "/accel_m_s2");
-    if (ref.accel_m_s2.empty()) fail(r + "/accel_m_s2", r + "/accel_m_s2 is empty");
+    check_record_length(r + "/accel_m_s2", ref.accel_m_s2.size(), limits);
   }
-  check_duration(r + (format == "at2" ? "/text" : "/accel_m_s2"), ref.duration_s(), limits);
+  const std::string samples_field = r + (format == "at2" ? "/text" : "/accel_m_s2");
+  check_duration(samples_field, ref.duration_s(), limits);
   ref.scale = value_or<double>(body, r + "/scale", 1.0);
   if (!(ref.scale > 0.0)) {
     fail(r + "/scale", r + "/scale = " + fmt_num(ref.scale) + " must be > 0");
+  }
+  // The scaled samples must stay finite: 1e308 * 10 is infinity, not a reference.
+  double peak = 0.0;
+  for (double v : ref.accel_m_s2) peak = std::max(peak, std::abs(v));
+  if (!std::isfinite(peak * ref.scale)) {
+    fail(r + "/scale", r + "/scale = " + fmt_num(ref.scale) + " times the record's peak " +
+                           fmt_num(peak) + " m/s^2 is not a finite number");
   }
   return ref;
 }
@@ -166,14 +193,22 @@ ControllerSpec parse_controller(const json& body, const SpecLimits& limits) {
     for (auto [key, dst] : gains) {
       const std::string p = c + "/tvc_gains/" + key;
       *dst = value_or<double>(body, p, *dst);
-      if (*dst < 0.0) fail(p, p + " = " + fmt_num(*dst) + " must be >= 0");
+      if (!(*dst >= 0.0 && *dst <= limits.max_tvc_gain)) {
+        fail(p,
+             p + " = " + fmt_num(*dst) + " must be in [0, " + fmt_num(limits.max_tvc_gain) + "]");
+      }
     }
     const std::string p = c + "/velocity_crossover_hz";
     cfg.velocity_crossover_hz = value_or<double>(body, p, cfg.velocity_crossover_hz);
     if (!(cfg.velocity_crossover_hz > 0.0)) {
       fail(p, p + " = " + fmt_num(cfg.velocity_crossover_hz) + " Hz must be > 0");
     }
-    check_below_nyquist(p, cfg.velocity_crossover_hz, limits);
+    // rt::Job::prepare needs it well below the control rate: at most 1 % of it.
+    const double max_crossover_hz = 0.01 / limits.dt_s;
+    if (cfg.velocity_crossover_hz > max_crossover_hz) {
+      fail(p, p + " = " + fmt_num(cfg.velocity_crossover_hz) + " Hz exceeds " +
+                  fmt_num(max_crossover_hz) + " Hz (1 % of the control rate)");
+    }
   } else if (kind == "fl") {
     reject_unknown_keys(body, c, {"kind", "variant"});
     cfg.kind = ControllerKind::kFl;
@@ -187,9 +222,9 @@ ControllerSpec parse_controller(const json& body, const SpecLimits& limits) {
                                   " must be in 1.." + std::to_string(limits.max_iterations));
     }
     cfg.classical_gain = value_or<double>(body, c + "/gain", 0.5);
-    if (!(cfg.classical_gain > 0.0) || cfg.classical_gain > limits.max_gain) {
+    if (!(cfg.classical_gain > 0.0) || !(cfg.classical_gain < limits.max_gain)) {
       fail(c + "/gain", c + "/gain = " + fmt_num(cfg.classical_gain) + " must be in (0, " +
-                            fmt_num(limits.max_gain) + "]");
+                            fmt_num(limits.max_gain) + ")");
     }
   } else {
     reject_unknown_keys(body, c, {"kind", "drive"});
@@ -199,8 +234,9 @@ ControllerSpec parse_controller(const json& body, const SpecLimits& limits) {
     expect_object(body, d);
     reject_unknown_keys(body, d, {"dt_s", "samples_v"});
     out.drive.dt_s = positive(body, d + "/dt_s", "s");
+    check_record_step(d + "/dt_s", d + "/dt_s", out.drive.dt_s, limits);
     out.drive.samples_v = require<std::vector<double>>(body, d + "/samples_v");
-    if (out.drive.samples_v.empty()) fail(d + "/samples_v", d + "/samples_v is empty");
+    check_record_length(d + "/samples_v", out.drive.samples_v.size(), limits);
     for (std::size_t i = 0; i < out.drive.samples_v.size(); ++i) {
       const double v = out.drive.samples_v[i];
       if (std::abs(v) > limits.valve_limit_v) {
@@ -237,6 +273,14 @@ Acceptance parse_acceptance(const json& body) {
 }
 
 json vector_json(const std::vector<double>& v) { return json(v); }
+
+bool has_control(const std::string& s, bool allow_tab_newline) {
+  for (unsigned char c : s) {
+    if (allow_tab_newline && (c == '\t' || c == '\n' || c == '\r')) continue;
+    if (c < 0x20 || c == 0x7F) return true;
+  }
+  return false;
+}
 
 }  // namespace
 
@@ -296,7 +340,17 @@ SpecDocument parse_spec(const json& body, const SpecLimits& limits) {
     fail("/name", "/name is " + std::to_string(spec.name.size()) + " characters, at most " +
                       std::to_string(limits.max_name_chars) + " allowed");
   }
+  if (has_control(spec.name, false)) fail("/name", "/name must not hold control characters");
   spec.description = value_or<std::string>(body, "/description", "");
+  if (spec.description.size() > 10000) {
+    fail("/description", "/description is " + std::to_string(spec.description.size()) +
+                             " bytes, at most 10000 allowed");
+  }
+  if (has_control(spec.description, true)) {
+    fail("/description",
+         "/description must not hold control characters (tab and newline are "
+         "fine)");
+  }
   if (absent(body, "/controller")) throw_required("/controller");
   spec.controller = parse_controller(body, limits);
   const bool open_loop = spec.controller.config.kind == ControllerKind::kOpenLoop;
@@ -422,9 +476,14 @@ ReferenceSummary summarize_reference(double dt_s, const std::vector<double>& acc
                                 std::to_string(velocity.size()) + ", displacement " +
                                 std::to_string(displacement.size()) + ")");
   }
+  // A NaN must not vanish in std::max (max(m, NaN) is m): any non-finite sample makes the peak
+  // non-finite, which check_reference_physics refuses.
   auto peak = [](const std::vector<double>& v) {
     double m = 0.0;
-    for (double x : v) m = std::max(m, std::abs(x));
+    for (double x : v) {
+      if (!std::isfinite(x)) return std::numeric_limits<double>::infinity();
+      m = std::max(m, std::abs(x));
+    }
     return m;
   };
   ReferenceSummary s;
@@ -443,6 +502,22 @@ ReferenceSummary summarize_reference(double dt_s, const std::vector<double>& acc
 void check_reference_physics(const SpecDocument& spec, const ReferenceSummary& summary,
                              const SpecLimits& limits) {
   const double gain = level_gain(spec.level_db);
+  for (double v : {summary.duration_s, summary.peak_accel_m_s2, summary.rms_accel_m_s2,
+                   summary.peak_velocity_m_s, summary.peak_displacement_m}) {
+    if (!std::isfinite(v)) {
+      throw validation("/reference", "the reference as played is not finite (peak acceleration " +
+                                         fmt_num(summary.peak_accel_m_s2) +
+                                         " m/s^2, displacement " +
+                                         fmt_num(summary.peak_displacement_m) +
+                                         " m): its amplitude, scale or level overflows");
+    }
+  }
+  if (summary.duration_s < limits.min_played_duration_s) {
+    throw validation("/reference", "the reference as played lasts " + fmt_num(summary.duration_s) +
+                                       " s, shorter than its fade-in "
+                                       "and fade-out together (" +
+                                       fmt_num(limits.min_played_duration_s) + " s)");
+  }
   auto check = [&](double peak, double limit, const char* what, const char* unit) {
     if (!(peak <= limit)) {
       const double factor = limit / peak;
@@ -456,6 +531,9 @@ void check_reference_physics(const SpecDocument& spec, const ReferenceSummary& s
                                   fmt_num(20.0 * std::log10(factor)) + " dB)");
     }
   };
+  // The actuator cannot give more than (Ps - PR) * Aw to the lightest moving mass.
+  if (limits.max_accel_m_s2 > 0.0)
+    check(summary.peak_accel_m_s2, limits.max_accel_m_s2, "acceleration", "m/s^2");
   check(summary.peak_displacement_m, limits.stroke_limit_m, "displacement", "m");
   check(summary.peak_velocity_m_s, limits.velocity_limit_m_s, "velocity", "m/s");
 }

@@ -24,8 +24,20 @@ struct SpecLimits {
   double min_level_db = -40.0;
   double max_level_db = 12.0;
   int max_iterations = 20;  ///< classical method
-  double max_gain = 2.0;    ///< classical method, gain in (0, max_gain]
+  double max_gain = 2.0;    ///< classical method, gain in (0, max_gain) (2 diverges)
   std::size_t max_name_chars = 200;
+  /// Sample period of a record or an open-loop drive as given: [min, max] s (it is resampled
+  /// to dt_s; 1e-300 s would leave no sample, 1e6 s no motion).
+  double min_record_dt_s = 1e-6;
+  double max_record_dt_s = 1.0;
+  std::size_t min_record_samples = 4;  ///< a record or drive with fewer is not a history
+  double max_tvc_gain = 100.0;  ///< kd, kv, ka: far beyond the stable range (margins in README)
+  /// check_reference_physics: the played reference must hold the run's fade-in and fade-out
+  /// (config controller.fade_in_s + fade_out_s), or the job could not be prepared.
+  double min_played_duration_s = 0.0;
+  /// check_reference_physics: the largest acceleration the actuator can give the lightest
+  /// moving mass, (Ps - PR) * Aw / (table + rod mass); 0 = not checked.
+  double max_accel_m_s2 = 0.0;
   /// Defaults of the controller block (config "controller").
   control::Variant default_variant = control::Variant::kPaper;
   control::TvcGains default_tvc_gains{};
@@ -141,9 +153,12 @@ struct ReferenceSummary {
                                                    const std::vector<double>& velocity,
                                                    const std::vector<double>& displacement);
 
-/// The physics checks the parser cannot make alone: 422 at "/reference" when the peak
-/// displacement exceeds limits.stroke_limit_m or the peak velocity limits.velocity_limit_m_s,
-/// saying by how much to scale it down (or "/level_db" when the level raised it over).
+/// The physics checks the parser cannot make alone, on the reference as played: 422 at
+/// "/reference" when a figure of the summary is not finite (a scale or level that overflows),
+/// when it is shorter than limits.min_played_duration_s, or when its peak acceleration exceeds
+/// limits.max_accel_m_s2, its peak displacement limits.stroke_limit_m or its peak velocity
+/// limits.velocity_limit_m_s, saying by how much to scale it down (or "/level_db" when the
+/// level raised it over).
 void check_reference_physics(const SpecDocument& spec, const ReferenceSummary& summary,
                              const SpecLimits& limits);
 

@@ -68,6 +68,13 @@ TEST(IdentificationRequest, EveryInvalidFieldIsNamed) {
       {R"({"simulation": {"noisy": true}})", "/simulation/noisy"},
       {R"({"simulation": true})", "/simulation"},
       {R"({"bloks": 16})", "/bloks"},
+      // Blocks long enough for the band, excited part long enough: the engine would fail.
+      {R"({"block_duration_s": 1e-4})", "/block_duration_s"},
+      {R"({"block_duration_s": 0.0015})", "/block_duration_s"},  // 15 samples
+      {R"({"block_duration_s": 1, "band_hz": [4999, 4999.9]})", "/block_duration_s"},
+      {R"({"block_duration_s": 0.05, "band_hz": [0.1, 100]})", "/block_duration_s"},  // 5 bins
+      {R"({"duty_cycle": 1e-9})", "/duty_cycle"},
+      {R"({"duty_cycle": 5e-5})", "/duty_cycle"},  // 10 excited samples of a 20 s block
       {R"([1])", "/"},
   };
   for (const auto& c : cases) {
@@ -77,6 +84,13 @@ TEST(IdentificationRequest, EveryInvalidFieldIsNamed) {
   EXPECT_NO_THROW((void)parse_identification_request(
       json::parse(R"({"blocks": 64, "block_duration_s": 120, "amplitude_v": 1, "duty_cycle": 1})"),
       {}));
+  // At the edges: 16 samples and 8 bins in band, 16 excited samples.
+  EXPECT_NO_THROW((void)parse_identification_request(
+      json::parse(R"({"block_duration_s": 0.1, "band_hz": [10, 100], "duty_cycle": 0.5})"), {}));
+  EXPECT_NO_THROW((void)parse_identification_request(
+      json::parse(R"({"block_duration_s": 20, "band_hz": [4999, 4999.9]})"), {}));
+  EXPECT_NO_THROW(
+      (void)parse_identification_request(json::parse(R"({"duty_cycle": 0.00008})"), {}));
 }
 
 TEST(IdentificationRequest, NyquistFollowsDt) {

@@ -106,7 +106,8 @@ TEST(SpecValidation, RandomReference) {
   });
   // The Nyquist limit follows the control period.
   SpecLimits slow = kLimits;
-  slow.dt_s = 1e-2;  // Nyquist 50 Hz
+  slow.dt_s = 1e-2;                          // Nyquist 50 Hz
+  slow.default_velocity_crossover_hz = 0.5;  // within 1 % of its 100 Hz control rate
   EXPECT_API_ERROR(parse_spec(paper_random(), slow), 422, "/reference/band_hz/1");
   EXPECT_NO_THROW((void)parse_spec(with(paper_random(), "/reference/duration_s", 600), kLimits));
 }
@@ -151,7 +152,17 @@ TEST(SpecValidation, RecordSamples) {
       {"dt negative", with(record(), "/reference/dt_s", -0.01), "/reference/dt_s"},
       {"dt missing", without(record(), "/reference", "dt_s"), "/reference/dt_s"},
       {"scale zero", with(record(), "/reference/scale", 0), "/reference/scale"},
-      {"record too long", with(record(), "/reference/dt_s", 200.0), "/reference/accel_m_s2"},
+      {"dt absurd", with(record(), "/reference/dt_s", 1e-300), "/reference/dt_s"},
+      {"dt too coarse", with(record(), "/reference/dt_s", 200.0), "/reference/dt_s"},
+      {"record too long",
+       with(with(record(), "/reference/dt_s", 1.0), "/reference/accel_m_s2",
+            std::vector<double>(601, 0.1)),
+       "/reference/accel_m_s2"},
+      {"too few samples", with(record(), "/reference/accel_m_s2", {0.1, 0.2, 0.1}),
+       "/reference/accel_m_s2"},
+      {"scale overflows",
+       with(with(record(), "/reference/accel_m_s2", {0, 1e308, 0, 0}), "/reference/scale", 10.0),
+       "/reference/scale"},
       {"text without format", with(record(), "/reference/text", "x"), "/reference/format"},
       {"text in samples format",
        with(with(record(), "/reference/format", "samples"), "/reference/text", "x"),
@@ -198,25 +209,38 @@ TEST(SpecValidation, Controllers) {
       {"gain above 2", ctl(R"({"kind": "classical", "gain": 2.01})"), "/controller/gain"},
       {"open loop without drive", ctl(R"({"kind": "open_loop"})"), "/controller/drive"},
       {"open loop beyond valve",
-       ctl(R"({"kind": "open_loop", "drive": {"dt_s": 1e-4, "samples_v": [0, 9.9, 10.5]}})"),
+       ctl(R"({"kind": "open_loop", "drive": {"dt_s": 1e-4, "samples_v": [0, 9.9, 10.5, 0]}})"),
        "/controller/drive/samples_v/2"},
+      {"open loop too short",
+       ctl(R"({"kind": "open_loop", "drive": {"dt_s": 1e-4, "samples_v": [0, 1]}})"),
+       "/controller/drive/samples_v"},
+      {"open loop dt absurd",
+       ctl(R"({"kind": "open_loop", "drive": {"dt_s": 1e-300, "samples_v": [0, 1, 1, 0]}})"),
+       "/controller/drive/dt_s"},
+      {"gain 2 diverges", ctl(R"({"kind": "classical", "gain": 2})"), "/controller/gain"},
+      {"kd absurd", ctl(R"({"kind": "fl_tvc", "tvc_gains": {"kd": 1e308}})"),
+       "/controller/tvc_gains/kd"},
+      {"crossover beyond 1 % of the rate",
+       ctl(R"({"kind": "fl_tvc", "velocity_crossover_hz": 1000})"),
+       "/controller/velocity_crossover_hz"},
       {"open loop empty", ctl(R"({"kind": "open_loop", "drive": {"dt_s": 1e-4, "samples_v": []}})"),
        "/controller/drive/samples_v"},
       {"open loop dt", ctl(R"({"kind": "open_loop", "drive": {"dt_s": 0, "samples_v": [0]}})"),
        "/controller/drive/dt_s"},
   });
-  const auto ok = parse_spec(ctl(R"({"kind": "classical", "iterations": 20, "gain": 2})"), kLimits);
+  const auto ok =
+      parse_spec(ctl(R"({"kind": "classical", "iterations": 20, "gain": 1.99})"), kLimits);
   EXPECT_EQ(ok.controller.config.classical_iterations, 20);
-  EXPECT_EQ(ok.controller.config.classical_gain, 2.0);
+  EXPECT_EQ(ok.controller.config.classical_gain, 1.99);
 }
 
 TEST(SpecValidation, OpenLoopMakesReferenceOptional) {
   json body = without(paper_random(), "", "reference");
   body["controller"] = json::parse(R"({"kind": "open_loop",
-                                       "drive": {"dt_s": 1e-4, "samples_v": [0, 0.01, -10]}})");
+                                       "drive": {"dt_s": 1e-4, "samples_v": [0, 0.01, -10, 0]}})");
   const auto s = parse_spec(body, kLimits);
   EXPECT_FALSE(s.reference.has_value());
-  EXPECT_EQ(s.controller.drive.samples_v.size(), 3u);
+  EXPECT_EQ(s.controller.drive.samples_v.size(), 4u);
 }
 
 TEST(SpecValidation, Acceptance) {
@@ -263,6 +287,31 @@ TEST(SpecPhysics, LevelThatPushesOverTheStrokeIsNamed) {
   ReferenceSummary sum;
   sum.peak_displacement_m = 0.1 * level_gain(6);  // 0.1 m at 0 dB fits, 0.2 m does not
   EXPECT_API_ERROR(check_reference_physics(spec, sum, kLimits), 422, "/level_db");
+}
+
+TEST(SpecPhysics, NonFiniteShortAndImpossibleReferencesAreRefused) {
+  const auto spec = parse_spec(record(), kLimits);
+  SpecLimits l = kLimits;
+  l.min_played_duration_s = 0.5;
+  l.max_accel_m_s2 = 53.6;
+  ReferenceSummary ok;
+  ok.duration_s = 2.0;
+  ok.peak_accel_m_s2 = 25.0;
+  EXPECT_NO_THROW(check_reference_physics(spec, ok, l));
+  using Spoil = void (*)(ReferenceSummary&);
+  for (Spoil bad : {+[](ReferenceSummary& s) { s.peak_accel_m_s2 = std::nan(""); },
+                    +[](ReferenceSummary& s) { s.peak_displacement_m = INFINITY; },
+                    +[](ReferenceSummary& s) { s.rms_accel_m_s2 = INFINITY; },
+                    +[](ReferenceSummary& s) { s.duration_s = 0.3; },
+                    +[](ReferenceSummary& s) { s.peak_accel_m_s2 = 60.0; }}) {
+    ReferenceSummary s = ok;
+    bad(s);
+    EXPECT_API_ERROR(check_reference_physics(spec, s, l), 422, "/reference");
+  }
+  // A NaN sample does not hide behind the peak: the summary says so.
+  const auto nan_sum = summarize_reference(0.01, {1.0, std::nan(""), 2.0}, {}, {});
+  EXPECT_FALSE(std::isfinite(nan_sum.peak_accel_m_s2));
+  EXPECT_API_ERROR(check_reference_physics(spec, nan_sum, l), 422, "/reference");
 }
 
 TEST(SpecPhysics, SummaryOfHistories) {
