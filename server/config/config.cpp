@@ -128,8 +128,11 @@ void read_server(Section s, ServerSettings& c) {
   s.get("allowed_origins", c.allowed_origins);
   s.get("web_root", c.web_root);
   s.get("max_connections", c.max_connections);
+  s.get("job_memory_budget_bytes", c.job_memory_budget_bytes);
   s.finish();
   if (c.max_connections < 1) s.fail(s.name("max_connections"), "must be at least 1");
+  if (c.job_memory_budget_bytes < (std::size_t{16} << 20))
+    s.fail(s.name("job_memory_budget_bytes"), "must be at least 16 MiB (16777216)");
 
   if (c.port < 0 || c.port > 65535) s.fail(s.name("port"), "must be 0..65535");
   if (c.pace != "fast" && c.pace != "realtime") s.fail(s.name("pace"), "expected fast or realtime");

@@ -28,6 +28,9 @@ struct ServerSettings {
   std::vector<std::string> allowed_origins{"self"};
   /// Open connections (HTTP and WebSocket) at most; one more is answered 503 and closed.
   std::size_t max_connections = 1024;
+  /// Memory one job may need (recording, drive, signals to archive; engine/jobs/job_memory):
+  /// an identification, a run or a spec's reference above it is refused with 422.
+  std::size_t job_memory_budget_bytes = std::size_t{1} << 30;
 
   std::string web_root;  ///< web monitor files; "" = the source tree's clients/web
 };

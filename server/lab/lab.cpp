@@ -2,8 +2,11 @@
 
 #include "api/engine_reference.hpp"
 #include "api/identification_request.hpp"
+#include "api/job_budget.hpp"
+#include "api/json_body.hpp"
 #include "api/problem.hpp"
 #include "api/run_request.hpp"
+#include "engine/jobs/job_memory.hpp"
 #include "server/lab/settings.hpp"
 #include "server/telemetry/hub.hpp"
 #include "storage/errors.hpp"
@@ -80,10 +83,21 @@ json Lab::create_spec(const json& body, const http::Caller& who) {
   const auto limits = spec_limits(cfg_);
   api::SpecDocument spec = api::parse_spec(body, limits);
   api::ReferenceSummary summary;
+  const std::size_t budget = cfg_.server.job_memory_budget_bytes;
+  const std::size_t samples = api::expected_reference_samples(spec, cfg_.plant.dt_s);
   if (spec.reference) {
+    api::check_memory_budget(
+        jobs::reference_memory(samples, api::run_shape(spec, 0).source_samples,
+                               std::holds_alternative<api::RandomReference>(*spec.reference)),
+        budget, "/reference", "building this reference");
     summary = api::reference_summary(spec, cfg_.plant.dt_s);
     api::check_reference_physics(spec, summary, limits);
   }
+  // A spec no run could ever play under the budget is refused now, not at its first run.
+  api::check_memory_budget(
+      jobs::run_memory(api::run_shape(spec, spec.reference ? summary.samples : samples),
+                       cfg_.plant.dt_s, settle_cycles(cfg_)),
+      budget, "/reference", "a run of this spec");
   storage::NewSpec ns;
   ns.name = spec.name;
   ns.created_at = now_rfc3339();
@@ -106,6 +120,11 @@ void Lab::delete_spec(std::int64_t id) {
 json Lab::start_identification(const json& body, const http::Caller& who) {
   const auto req =
       api::parse_identification_request(body, cfg_.identification, identification_limits(cfg_));
+  api::check_memory_budget(
+      jobs::identification_memory(req.settings, cfg_.plant.dt_s, settle_cycles(cfg_)),
+      cfg_.server.job_memory_budget_bytes, "/blocks",
+      "this identification (" + std::to_string(req.settings.blocks) + " blocks of " +
+          api::fmt_num(req.settings.block_duration_s) + " s)");
   check_simulation_allowed(req.simulation_given);
   auto slot = scheduler_.admit(rt::JobKind::kIdentification);
   const auto id =
@@ -131,6 +150,10 @@ json Lab::start_run(const json& body, const http::Caller& who) {
   const auto srec = archive_.specs().get(rq.spec_id);  // 404 for an unknown spec
   if (!srec) throw api::not_found("spec " + std::to_string(rq.spec_id) + " does not exist");
   const auto spec = api::parse_spec(json::parse(srec->document), spec_limits(cfg_));
+  api::check_memory_budget(
+      jobs::run_memory(api::run_shape(spec, api::expected_reference_samples(spec, cfg_.plant.dt_s)),
+                       cfg_.plant.dt_s, settle_cycles(cfg_)),
+      cfg_.server.job_memory_budget_bytes, "/spec_id", "a run of this spec");
   check_simulation_allowed(rq.simulation.has_value());
   const bool needs_ident = spec.controller.config.kind != control::ControllerKind::kOpenLoop;
   auto slot = scheduler_.admit(rt::JobKind::kRun);

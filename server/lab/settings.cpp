@@ -1,5 +1,7 @@
 #include "server/lab/settings.hpp"
 
+#include "engine/jobs/job_memory.hpp"
+
 namespace shakelab::server::lab {
 
 api::SpecLimits spec_limits(const Config& cfg) {
@@ -11,6 +13,10 @@ api::SpecLimits spec_limits(const Config& cfg) {
   l.default_variant = cfg.controller.variant;
   l.default_tvc_gains = cfg.controller.tvc_gains;
   l.default_velocity_crossover_hz = cfg.controller.velocity_crossover_hz;
+  l.min_played_duration_s = cfg.controller.fade_in_s + cfg.controller.fade_out_s;
+  const auto& h = cfg.plant.hydraulic;
+  l.max_accel_m_s2 = (h.supply_pressure_pa - h.return_pressure_pa) * h.area_m2 /
+                     (cfg.plant.structure.table_mass_kg + h.rod_mass_kg);
   return l;
 }
 
@@ -34,6 +40,10 @@ rt::InterlockLimits interlock_limits(const Config& cfg) {
   l.deadline_miss_cycles = c.deadline_miss_cycles;
   l.abort_fade_s = c.abort_fade_s;
   return l;
+}
+
+std::size_t settle_cycles(const Config& cfg) {
+  return jobs::settle_cycles(interlock_limits(cfg), rt::SettleParams{}, cfg.plant.dt_s);
 }
 
 }  // namespace shakelab::server::lab

@@ -87,6 +87,9 @@ TEST(Config, BadEnumsAndRangesAreRefused) {
   EXPECT_NE(error_of(R"({"controller": {"variant": "best"}})").find("variant"), std::string::npos);
   EXPECT_NE(error_of(R"({"plant": {"hydraulic": {"area_m2": -1}}})").find("positive"),
             std::string::npos);
+  EXPECT_NE(error_of(R"({"server": {"job_memory_budget_bytes": 1000}})")
+                .find("server.job_memory_budget_bytes"),
+            std::string::npos);
 }
 
 }  // namespace

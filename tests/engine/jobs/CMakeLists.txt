@@ -1,3 +1,6 @@
 # Plans and executors: one orchestration path for the service and the reproduction.
 shakelab_gtest(test_jobs_plan SOURCES test_plan_executors.cpp test_reference.cpp
   LIBS shakelab_engine LABELS engine jobs)
+# engine/jobs: the memory a job states before it is accepted (issue 11).
+shakelab_gtest(test_jobs_memory SOURCES test_job_memory.cpp LIBS shakelab_engine
+  LABELS engine jobs)
