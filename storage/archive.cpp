@@ -1,5 +1,8 @@
 #include "storage/archive.hpp"
 
+#include <chrono>
+#include <thread>
+
 #include "storage/errors.hpp"
 #include "storage/migrations.hpp"
 
@@ -25,8 +28,16 @@ Archive::Archive(const std::string& url, std::string table_name)
   migrate(*db_);
 }
 
-void Archive::claim_table() {
-  if (!db_->try_claim("table:" + table_)) {
+void Archive::claim_table(std::chrono::milliseconds wait) {
+  // A server killed a moment ago may still hold the claim until PostgreSQL notices its closed
+  // connection: a restart waits for it a while before giving up.
+  const auto deadline = std::chrono::steady_clock::now() + wait;
+  bool claimed = db_->try_claim("table:" + table_);
+  while (!claimed && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    claimed = db_->try_claim("table:" + table_);
+  }
+  if (!claimed) {
     throw Conflict("table '" + table_ + "' is already served by another running server on " +
                    db_->location() + "; give this server its own table.name");
   }

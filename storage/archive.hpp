@@ -8,6 +8,7 @@
 /// tables are read-only here (ForeignTable); crash recovery touches this table's jobs only.
 /// Thread-safe (one mutex-serialised connection, see database.hpp); not RT-safe.
 
+#include <chrono>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -50,8 +51,10 @@ class Archive {
 
   /// Claims the table name for this process, so that two servers never run as the same table
   /// on one archive (each would take the other's running jobs for interrupted). Conflict when
-  /// another live server holds it; the claim ends with this Archive or the process.
-  void claim_table();
+  /// another live server still holds it after `wait` (a server killed a moment ago holds it
+  /// until PostgreSQL notices its closed connection); the claim ends with this Archive or the
+  /// process.
+  void claim_table(std::chrono::milliseconds wait = std::chrono::seconds(5));
 
   /// Crash recovery, to call once at start-up before any job is accepted: every run and
   /// identification of this table left queued or running (the previous process died) becomes

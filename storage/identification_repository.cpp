@@ -138,10 +138,12 @@ std::vector<IdentificationRecord> IdentificationRepository::list(const Page& pag
   validate(page);
   const auto scope = detail::table_param(table, table_);
   auto lock = db_.lock();
-  auto s = db_.prepare(std::string(kSelect) +
-                       "WHERE (?1 IS NULL OR i.table_name = ?1) "
-                       "ORDER BY i.id DESC LIMIT ?2 OFFSET ?3");
-  s.bind(1, scope).bind(2, page.limit).bind(3, page.offset);
+  // The table condition only when there is one, so that identifications_by_table serves it.
+  auto s = db_.prepare(std::string(kSelect) + (scope ? "WHERE i.table_name = ? " : "") +
+                       "ORDER BY i.id DESC LIMIT ? OFFSET ?");
+  int i = 1;
+  if (scope) s.bind(i++, *scope);
+  s.bind(i, page.limit).bind(i + 1, page.offset);
   std::vector<IdentificationRecord> out;
   while (s.step()) out.push_back(read_identification(s));
   return out;
@@ -150,9 +152,9 @@ std::vector<IdentificationRecord> IdentificationRepository::list(const Page& pag
 std::int64_t IdentificationRepository::count(const TableSelector& table) {
   const auto scope = detail::table_param(table, table_);
   auto lock = db_.lock();
-  auto s =
-      db_.prepare("SELECT count(*) FROM identifications WHERE (?1 IS NULL OR table_name = ?1)");
-  s.bind(1, scope);
+  auto s = db_.prepare(scope ? "SELECT count(*) FROM identifications WHERE table_name = ?"
+                             : "SELECT count(*) FROM identifications");
+  if (scope) s.bind(1, *scope);
   s.step();
   return s.column_int64(0);
 }

@@ -16,10 +16,17 @@ constexpr const char* kSelect =
     "started_at, finished_at, created_by, metrics, abort_reason, abort_detail, abort_time_s, "
     "error, signals_deleted_at FROM runs ";
 
-// Filters are bound as (?N IS NULL OR column = ?N) so one statement serves all of them.
-constexpr const char* kWhere =
-    "WHERE (?1 IS NULL OR spec_id = ?1) AND (?2 IS NULL OR status = ?2) "
-    "AND (?3 IS NULL OR table_name = ?3) ";
+// Only the conditions given, so that the planner can use runs_by_table / runs_by_spec (an
+// `(?N IS NULL OR column = ?N)` form defeats the index: with 10,000 runs of two tables the
+// first page of one table took 6 ms of CPU instead of 0.1 ms). At most 8 distinct statements,
+// each prepared once. Parameters are numbered in order (PostgreSQL refuses an unused one).
+std::string where_of(const RunFilter& f, const std::optional<std::string>& table) {
+  std::string w = "WHERE 1 = 1 ";
+  if (f.spec_id) w += "AND spec_id = ? ";
+  if (f.status) w += "AND status = ? ";
+  if (table) w += "AND table_name = ? ";
+  return w;
+}
 
 RunRecord read_run(const Statement& s) {
   RunRecord r;
@@ -43,10 +50,13 @@ RunRecord read_run(const Statement& s) {
   return r;
 }
 
-void bind_filter(Statement& s, const RunFilter& f, const std::string& own) {
-  s.bind(1, f.spec_id);
-  s.bind(2, f.status ? std::optional<std::string>(to_string(*f.status)) : std::nullopt);
-  s.bind(3, detail::table_param(f.table, own));
+// Binds what where_of() asked for; returns the next parameter index.
+int bind_filter(Statement& s, const RunFilter& f, const std::optional<std::string>& table) {
+  int i = 1;
+  if (f.spec_id) s.bind(i++, *f.spec_id);
+  if (f.status) s.bind(i++, to_string(*f.status));
+  if (table) s.bind(i++, *table);
+  return i;
 }
 
 std::string run_text(std::int64_t id) { return "run " + std::to_string(id); }
@@ -162,19 +172,22 @@ std::optional<RunRecord> RunRepository::get(std::int64_t id) {
 
 std::vector<RunRecord> RunRepository::list(const RunFilter& filter, const Page& page) {
   validate(page);
+  const auto table = detail::table_param(filter.table, table_);
   auto lock = db_.lock();
-  auto s = db_.prepare(std::string(kSelect) + kWhere + "ORDER BY id DESC LIMIT ?4 OFFSET ?5");
-  bind_filter(s, filter, table_);
-  s.bind(4, page.limit).bind(5, page.offset);
+  auto s = db_.prepare(std::string(kSelect) + where_of(filter, table) +
+                       "ORDER BY id DESC LIMIT ? OFFSET ?");
+  const int next = bind_filter(s, filter, table);
+  s.bind(next, page.limit).bind(next + 1, page.offset);
   std::vector<RunRecord> out;
   while (s.step()) out.push_back(read_run(s));
   return out;
 }
 
 std::int64_t RunRepository::count(const RunFilter& filter) {
+  const auto table = detail::table_param(filter.table, table_);
   auto lock = db_.lock();
-  auto s = db_.prepare(std::string("SELECT count(*) FROM runs ") + kWhere);
-  bind_filter(s, filter, table_);
+  auto s = db_.prepare(std::string("SELECT count(*) FROM runs ") + where_of(filter, table));
+  bind_filter(s, filter, table);
   s.step();
   return s.column_int64(0);
 }

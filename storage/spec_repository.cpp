@@ -59,10 +59,13 @@ std::vector<SpecRecord> SpecRepository::list(const Page& page, SpecFields fields
   auto lock = db_.lock();
   // Two statements rather than one with a NULLed column: an unselected column's overflow
   // pages (TOAST in PostgreSQL) are not read at all, which is the point of kSummary.
-  auto s = db_.prepare(std::string(kColumns) + (full ? ", document" : "") +
-                       " FROM specs WHERE (?1 IS NULL OR table_name = ?1) "
-                       "ORDER BY id DESC LIMIT ?2 OFFSET ?3");
-  s.bind(1, scope).bind(2, page.limit).bind(3, page.offset);
+  // The table condition only when there is one, so that specs_by_table serves it.
+  auto s =
+      db_.prepare(std::string(kColumns) + (full ? ", document" : "") + " FROM specs " +
+                  (scope ? "WHERE table_name = ? " : "") + "ORDER BY id DESC LIMIT ? OFFSET ?");
+  int i = 1;
+  if (scope) s.bind(i++, *scope);
+  s.bind(i, page.limit).bind(i + 1, page.offset);
   std::vector<SpecRecord> out;
   while (s.step()) out.push_back(read_spec(s, full));
   return out;
@@ -71,8 +74,9 @@ std::vector<SpecRecord> SpecRepository::list(const Page& page, SpecFields fields
 std::int64_t SpecRepository::count(const TableSelector& table) {
   const auto scope = detail::table_param(table, table_);
   auto lock = db_.lock();
-  auto s = db_.prepare("SELECT count(*) FROM specs WHERE (?1 IS NULL OR table_name = ?1)");
-  s.bind(1, scope);
+  auto s = db_.prepare(scope ? "SELECT count(*) FROM specs WHERE table_name = ?"
+                             : "SELECT count(*) FROM specs");
+  if (scope) s.bind(1, *scope);
   s.step();
   return s.column_int64(0);
 }

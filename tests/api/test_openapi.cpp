@@ -52,6 +52,9 @@ TEST(OpenApi, EveryContractRouteIsDocumentedWithResponses) {
       {"GET", "/api/v1/runs/{id}"},
       {"GET", "/api/v1/runs/{id}/signals"},
       {"POST", "/api/v1/runs/{id}/abort"},
+      {"DELETE", "/api/v1/runs/{id}"},
+      {"GET", "/api/v1/runs/{id}/export"},
+      {"GET", "/api/v1/identifications/{id}/export"},
       {"GET", "/api/v1/telemetry"},
   };
   const auto routes = documented_routes();

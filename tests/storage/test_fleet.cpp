@@ -119,7 +119,7 @@ TEST_P(Fleet, OneLiveServerPerTableName) {
   auto first = open("east");
   first->claim_table();
   auto second = open("east");
-  EXPECT_THROW(second->claim_table(), Conflict);
+  EXPECT_THROW(second->claim_table(std::chrono::milliseconds(0)), Conflict);
   auto other = open("west");
   EXPECT_NO_THROW(other->claim_table());
   first.reset();  // the first server goes away: its claim with it
