@@ -223,14 +223,17 @@ json schemas() {
                                   {"peak_velocity_m_s", num("")},
                                   {"peak_displacement_m", num("")}},
                                  {}, false);
-  s["SpecResource"] = object({{"id", {{"type", "integer"}}},
-                              {"status", str_enum({"created"}, "")},
-                              {"name", {{"type", "string"}}},
-                              {"created_at", {{"type", "string"}, {"format", "date-time"}}},
-                              {"created_by", {{"type", "string"}}},
-                              {"spec", ref("Spec")},
-                              {"reference_summary", nullable(ref("ReferenceSummary"))}},
-                             {"id", "status", "name", "created_at", "spec"}, false);
+  s["SpecResource"] =
+      object({{"id", {{"type", "integer"}}},
+              {"status", str_enum({"created"}, "")},
+              {"name", {{"type", "string"}}},
+              {"created_at", {{"type", "string"}, {"format", "date-time"}}},
+              {"created_by", {{"type", "string"}}},
+              {"spec", ref("Spec")},
+              {"table_name",
+               {{"type", "string"}, {"description", "the shake table (server) that made it"}}},
+              {"reference_summary", nullable(ref("ReferenceSummary"))}},
+             {"id", "status", "name", "created_at", "spec"}, false);
   s["SpecResource"]["description"] =
       "spec is the normalised body: every default filled in. In listings the record samples, "
       "AT2 text and drive samples are replaced by their counts.";
@@ -291,6 +294,8 @@ json schemas() {
               {"finished_at", nullable({{"type", "string"}, {"format", "date-time"}})},
               {"created_by", {{"type", "string"}}},
               {"request", ref("IdentificationRequest")},
+              {"table_name",
+               {{"type", "string"}, {"description", "the shake table (server) that made it"}}},
               {"progress", num_range("", 0, false, 1)},
               {"approved", {{"type", "boolean"}}},
               {"approvals", {{"type", "array"}, {"items", ref("Approval")}}},
@@ -353,7 +358,13 @@ json schemas() {
                                           ""))},
        {"abort_detail", nullable({{"type", "string"}})},
        {"abort_time_s", nullable(num(""))},
-       {"error", nullable({{"type", "string"}})}},
+       {"error", nullable({{"type", "string"}})},
+       {"table_name",
+        {{"type", "string"}, {"description", "the shake table (server) that made it"}}},
+       {"signals_deleted_at",
+        nullable({{"type", "string"},
+                  {"format", "date-time"},
+                  {"description", "when retention deleted the signals (metrics remain)"}})}},
       {"id", "status", "spec_id"}, false);
   s["Signals"] =
       object({{"dt_s", num("control period x decimate")},
@@ -372,6 +383,7 @@ json schemas() {
       object({{"state", str_enum({"idle", "identifying", "running", "fault"}, "")},
               {"plant", {{"type", "string"}}},
               {"pace", str_enum({"fast", "realtime"}, "")},
+              {"table_name", {{"type", "string"}, {"description", "this server's table"}}},
               {"current_job", nullable(object({{"type", str_enum({"identification", "run"}, "")},
                                                {"id", {{"type", "integer"}}},
                                                {"progress", num("")},
@@ -456,6 +468,17 @@ json paging_params() {
        query_param("offset", {{"type", "integer"}, {"minimum", 0}, {"default", 0}}, "")});
 }
 
+json table_param() {
+  return query_param("table", {{"type", "string"}, {"example", "*"}},
+                     "a shared archive's table: its name, or * for all (default: this server's)");
+}
+
+json netcdf_response(const std::string& description) {
+  return {{"description", description},
+          {"content",
+           {{"application/x-netcdf", {{"schema", {{"type", "string"}, {"format", "binary"}}}}}}}};
+}
+
 std::vector<Op> operations() {
   const std::vector<int> read_errs = {401, 403, 404, 500};
   const std::vector<int> write_errs = {400, 401, 403, 409, 413, 415, 422, 500};
@@ -531,6 +554,7 @@ std::vector<Op> operations() {
       "get",   "/api/v1/specs", "list specifications (without bulky samples)",   "viewer",
       nullptr, false,           {{200, json_response("page", ref("SpecList"))}}, {401, 403, 422}};
   list_specs.parameters = paging_params();
+  list_specs.parameters.push_back(table_param());
   ops.push_back(list_specs);
   Op get_spec{"get",
               "/api/v1/specs/{id}",
@@ -569,6 +593,7 @@ std::vector<Op> operations() {
                 {{200, json_response("page", ref("IdentificationList"))}},
                 {401, 403, 422}};
   list_ident.parameters = paging_params();
+  list_ident.parameters.push_back(table_param());
   ops.push_back(list_ident);
   Op get_ident{"get",
                "/api/v1/identifications/{id}",
@@ -620,6 +645,7 @@ std::vector<Op> operations() {
                {{200, json_response("page", ref("RunList"))}},
                {401, 403, 422}};
   list_runs.parameters = paging_params();
+  list_runs.parameters.push_back(table_param());
   list_runs.parameters.push_back(
       query_param("spec_id", {{"type", "integer"}, {"minimum", 1}}, "only runs of this spec"));
   ops.push_back(list_runs);
@@ -666,6 +692,41 @@ std::vector<Op> operations() {
                {401, 403, 404, 409, 500}};
   abort_run.parameters = json::array({id_param()});
   ops.push_back(abort_run);
+  Op del_run{"delete",
+             "/api/v1/runs/{id}",
+             "retention: delete a finished run's signals; the run, its metrics and an audit entry "
+             "stay (409 while it runs, or for another table's run)",
+             "engineer",
+             nullptr,
+             false,
+             {{204, {{"description", "signals deleted (or already gone)"}}}},
+             {401, 403, 404, 409, 500}};
+  del_run.parameters = json::array({id_param()});
+  ops.push_back(del_run);
+  const json format_param =
+      query_param("format", {{"type", "string"}, {"enum", {"netcdf"}}, {"default", "netcdf"}}, "");
+  Op export_run{"get",
+                "/api/v1/runs/{id}/export",
+                "the run as a netCDF-4 file: signals on time with units, the test conditions as "
+                "attributes (409 until finished)",
+                "viewer",
+                nullptr,
+                false,
+                {{200, netcdf_response("netCDF-4 (HDF5) file")}},
+                {401, 403, 404, 409, 422}};
+  export_run.parameters = json::array({id_param(), format_param});
+  ops.push_back(export_run);
+  Op export_ident{"get",
+                  "/api/v1/identifications/{id}/export",
+                  "the identification as a netCDF-4 file: spectra on frequency (complex ones as "
+                  "NAME_real, NAME_imag), the identified parameters as attributes",
+                  "viewer",
+                  nullptr,
+                  false,
+                  {{200, netcdf_response("netCDF-4 (HDF5) file")}},
+                  {401, 403, 404, 422}};
+  export_ident.parameters = json::array({id_param(), format_param});
+  ops.push_back(export_ident);
   Op ws{"get",
         "/api/v1/telemetry",
         "WebSocket upgrade. Server messages: hello, frame (25/s, samples aref,a,err,x,dp,ysp,u at "

@@ -298,7 +298,7 @@ void Service::start() {
   m.router->set_fallback([&m](http::RequestContext& c, http::Response& out) {
     return http::serve_static(m.web_root, c, out);
   });
-  http::register_routes(*m.router, *m.lab, m.metrics, m.cfg.server.body_limit_bytes);
+  http::register_routes(*m.router, *m.lab, m.metrics, m.cfg.server.body_limit_bytes, *m.archive);
 
   const auto priv = m.lab->start();
   if (m.cfg.server.pace == "realtime") {

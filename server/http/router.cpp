@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "api/problem.hpp"
+#include "storage/errors.hpp"
 #include "api/utf8.hpp"
 
 namespace shakelab::server::http {
@@ -196,6 +197,15 @@ Response Router::dispatch(RequestContext& ctx) const {
   } catch (const api::ApiError& e) {
     api::Problem p = e.problem();
     if (p.instance.empty()) p.instance = ctx.path;
+    return from_problem(req, p);
+  } catch (const storage::NotFound& e) {
+    api::Problem p = api::not_found(e.what()).problem();
+    p.instance = ctx.path;
+    return from_problem(req, p);
+  } catch (const storage::Conflict& e) {
+    // ForeignTable among them: another table's record is read-only here.
+    api::Problem p = api::conflict(e.what()).problem();
+    p.instance = ctx.path;
     return from_problem(req, p);
   } catch (const std::invalid_argument& e) {
     // Engine and api validation throw invalid_argument with the offending numbers.

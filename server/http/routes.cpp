@@ -7,6 +7,7 @@
 #include "api/media_type.hpp"
 #include "api/openapi.hpp"
 #include "api/problem.hpp"
+#include "server/export/archive_routes.hpp"
 #include "server/http/request_metrics.hpp"
 #include "server/lab/lab.hpp"
 
@@ -37,9 +38,16 @@ std::int64_t id_of(const RequestContext& c, const char* resource) {
   return api::parse_id(c.params.at("id"), resource);
 }
 
+// The listings' ?table= (this server's table when absent).
+storage::TableSelector table_of(const RequestContext& c) {
+  return exporting::table_query(c.query.get("table").value_or(""));
+}
+
 }  // namespace
 
-void register_routes(Router& r, lab::Lab& lab, RequestMetrics& metrics, std::size_t) {
+void register_routes(Router& r, lab::Lab& lab, RequestMetrics& metrics, std::size_t,
+                     storage::Archive& archive) {
+  exporting::register_archive_routes(r, archive);
   r.add("GET", "/api/v1/health", Role::kNone, [&lab](RequestContext& c) {
     return ok(c, api::health_to_json(SHAKELAB_VERSION, lab.plant_kind()));
   });
@@ -51,9 +59,11 @@ void register_routes(Router& r, lab::Lab& lab, RequestMetrics& metrics, std::siz
                                                           : "viewer";
     return ok(c, json{{"name", c.caller.name}, {"role", role}});
   });
-  r.add("GET", "/metrics", Role::kViewer, [&lab, &metrics](RequestContext& c) {
-    return text_response(c.req, status::ok, metrics.text() + lab.views().metrics_text(),
-                         "text/plain; version=0.0.4");
+  r.add("GET", "/metrics", Role::kViewer, [&lab, &metrics, &archive](RequestContext& c) {
+    return text_response(
+        c.req, status::ok,
+        metrics.text() + lab.views().metrics_text() + exporting::archive_metrics_text(archive),
+        "text/plain; version=0.0.4");
   });
 
   // Table
@@ -69,8 +79,10 @@ void register_routes(Router& r, lab::Lab& lab, RequestMetrics& metrics, std::siz
     return ok(c, lab.create_spec(body, c.caller), status::created);
   });
   r.add("GET", "/api/v1/specs", Role::kViewer,
-        [&lab](RequestContext& c) { return ok(c, lab.views().specs(api::parse_pagination(c.query))); },
-        {"limit", "offset"});
+        [&lab](RequestContext& c) {
+          return ok(c, lab.views().specs(api::parse_pagination(c.query), table_of(c)));
+        },
+        {"limit", "offset", "table"});
   r.add("GET", "/api/v1/specs/{id}", Role::kViewer,
         [&lab](RequestContext& c) { return ok(c, lab.views().spec(id_of(c, "spec"))); });
   r.add("DELETE", "/api/v1/specs/{id}", Role::kOperator, [&lab](RequestContext& c) {
@@ -87,9 +99,9 @@ void register_routes(Router& r, lab::Lab& lab, RequestMetrics& metrics, std::siz
   });
   r.add("GET", "/api/v1/identifications", Role::kViewer,
         [&lab](RequestContext& c) {
-          return ok(c, lab.views().identifications(api::parse_pagination(c.query)));
+          return ok(c, lab.views().identifications(api::parse_pagination(c.query), table_of(c)));
         },
-        {"limit", "offset"});
+        {"limit", "offset", "table"});
   r.add("GET", "/api/v1/identifications/{id}", Role::kViewer, [&lab](RequestContext& c) {
     return ok(c, lab.views().identification(id_of(c, "identification")));
   });
@@ -111,9 +123,9 @@ void register_routes(Router& r, lab::Lab& lab, RequestMetrics& metrics, std::siz
   r.add("GET", "/api/v1/runs", Role::kViewer,
         [&lab](RequestContext& c) {
           const auto spec = c.query.integer("spec_id", 1, std::numeric_limits<std::int64_t>::max());
-          return ok(c, lab.views().runs(api::parse_pagination(c.query), spec));
+          return ok(c, lab.views().runs(api::parse_pagination(c.query), spec, table_of(c)));
         },
-        {"limit", "offset", "spec_id"});
+        {"limit", "offset", "spec_id", "table"});
   r.add("GET", "/api/v1/runs/{id}", Role::kViewer,
         [&lab](RequestContext& c) { return ok(c, lab.views().run(id_of(c, "run"))); });
   r.add("GET", "/api/v1/runs/{id}/signals", Role::kViewer,

@@ -62,6 +62,20 @@ json run_json(const storage::RunRecord& rec) {
   v.progress = finished ? 1.0 : 0.0;
   json j = api::to_json(v);
   if (rec.metrics) j["metrics"] = json::parse(*rec.metrics);
+  j["table_name"] = rec.table_name;
+  j["signals_deleted_at"] = rec.signals_deleted_at ? json(*rec.signals_deleted_at) : json();
+  return j;
+}
+
+json spec_json(const storage::SpecRecord& rec, bool with_samples = true) {
+  json j = api::to_json(spec_view(rec), with_samples);
+  j["table_name"] = rec.table_name;
+  return j;
+}
+
+json identification_json(const storage::IdentificationRecord& rec, api::IdentificationView v) {
+  json j = api::to_json(v);
+  j["table_name"] = rec.table_name;
   return j;
 }
 
@@ -97,6 +111,7 @@ json Views::table() const {
   lf.longest_overrun_burst = s.longest_overrun_burst;
   t.loop = lf;
   json j = api::to_json(t);
+  j["table_name"] = s_.archive.table_name();
   j["loop"]["paced_cycles"] = s.paced_cycles;
   j["loop"]["telemetry_dropped"] = s_.loop.telemetry_dropped();
   return j;
@@ -105,15 +120,15 @@ json Views::table() const {
 json Views::spec(std::int64_t id) const {
   auto rec = s_.archive.specs().get(id);
   if (!rec) throw api::not_found("spec " + std::to_string(id) + " does not exist");
-  return api::to_json(spec_view(*rec));
+  return spec_json(*rec);
 }
 
-json Views::specs(const api::Pagination& page) const {
+json Views::specs(const api::Pagination& page, const storage::TableSelector& table) const {
   json items = json::array();
   for (const auto& rec :
-       s_.archive.specs().list({page.limit, page.offset}, storage::SpecFields::kFull))
-    items.push_back(api::to_json(spec_view(rec), false));
-  return api::list_to_json(std::move(items), s_.archive.specs().count(), page);
+       s_.archive.specs().list({page.limit, page.offset}, storage::SpecFields::kFull, table))
+    items.push_back(spec_json(rec, false));
+  return api::list_to_json(std::move(items), s_.archive.specs().count(table), page);
 }
 
 json Views::identification(std::int64_t id) const {
@@ -122,14 +137,17 @@ json Views::identification(std::int64_t id) const {
   auto v = ident_view(*rec, s_.archive.identifications().approvals(id));
   if (rec->status == storage::IdentificationStatus::kRunning)
     v.progress = s_.scheduler.progress_of({rt::JobKind::kIdentification, id});
-  return api::to_json(v);
+  return identification_json(*rec, std::move(v));
 }
 
-json Views::identifications(const api::Pagination& page) const {
+json Views::identifications(const api::Pagination& page,
+                            const storage::TableSelector& table) const {
   json items = json::array();
-  for (const auto& rec : s_.archive.identifications().list({page.limit, page.offset}))
-    items.push_back(api::to_json(ident_view(rec, s_.archive.identifications().approvals(rec.id))));
-  return api::list_to_json(std::move(items), s_.archive.identifications().count(), page);
+  for (const auto& rec : s_.archive.identifications().list({page.limit, page.offset}, table)) {
+    items.push_back(
+        identification_json(rec, ident_view(rec, s_.archive.identifications().approvals(rec.id))));
+  }
+  return api::list_to_json(std::move(items), s_.archive.identifications().count(table), page);
 }
 
 json Views::frf(std::int64_t id, int decimate) const {
@@ -146,9 +164,11 @@ json Views::run(std::int64_t id) const {
   return j;
 }
 
-json Views::runs(const api::Pagination& page, std::optional<std::int64_t> spec_id) const {
+json Views::runs(const api::Pagination& page, std::optional<std::int64_t> spec_id,
+                 const storage::TableSelector& table) const {
   storage::RunFilter f;
   f.spec_id = spec_id;
+  f.table = table;
   json items = json::array();
   for (const auto& rec : s_.archive.runs().list(f, {page.limit, page.offset}))
     items.push_back(run_json(rec));
@@ -161,6 +181,12 @@ api::SignalSet Views::run_signals(std::int64_t id, const std::vector<std::string
   if (rec->status == storage::RunStatus::kQueued || rec->status == storage::RunStatus::kRunning)
     throw api::conflict("run " + std::to_string(id) +
                         " has not finished; its signals are archived when it does");
+  if (rec->signals_deleted_at) {
+    throw api::ApiError(api::make_problem(410, "gone", "Gone",
+                                          "the signals of run " + std::to_string(id) +
+                                              " were deleted at " + *rec->signals_deleted_at +
+                                              " (retention); its metrics remain"));
+  }
   std::vector<std::string> want;
   for (const auto& n : names)
     if (n != "t") want.push_back(n);

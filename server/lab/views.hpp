@@ -31,14 +31,19 @@ class Views {
 
   [[nodiscard]] nlohmann::json table() const;
   [[nodiscard]] nlohmann::json spec(std::int64_t id) const;
-  [[nodiscard]] nlohmann::json specs(const api::Pagination& page) const;
+  /// `table`: "" this server's table, "*" all tables, or a table's name.
+  [[nodiscard]] nlohmann::json specs(const api::Pagination& page,
+                                     const storage::TableSelector& table = {}) const;
   [[nodiscard]] nlohmann::json identification(std::int64_t id) const;
-  [[nodiscard]] nlohmann::json identifications(const api::Pagination& page) const;
+  [[nodiscard]] nlohmann::json identifications(const api::Pagination& page,
+                                               const storage::TableSelector& table = {}) const;
   [[nodiscard]] nlohmann::json frf(std::int64_t id, int decimate) const;
   [[nodiscard]] nlohmann::json run(std::int64_t id) const;
   [[nodiscard]] nlohmann::json runs(const api::Pagination& page,
-                                    std::optional<std::int64_t> spec_id) const;
-  /// Archived signals of a finished run (409 while it is queued or running).
+                                    std::optional<std::int64_t> spec_id,
+                                    const storage::TableSelector& table = {}) const;
+  /// Archived signals of a finished run (409 while it is queued or running, 410 once
+  /// retention deleted them).
   [[nodiscard]] api::SignalSet run_signals(std::int64_t id,
                                            const std::vector<std::string>& names) const;
   /// The table's current job for telemetry messages.

@@ -37,7 +37,8 @@ def test_document_is_openapi_3(doc):
 
 
 def test_routes_in_source_equal_documented_routes(doc):
-    src = (REPO / "server" / "http" / "routes.cpp").read_text()
+    src = (REPO / "server" / "http" / "routes.cpp").read_text() + \
+        (REPO / "server" / "export" / "archive_routes.cpp").read_text()
     in_source = set(re.findall(r'r\.add\(\s*"([A-Z]+)",\s*"([^"]+)"', src))
     assert len(in_source) >= 15  # the regex really found the route table
     # The telemetry WebSocket is not in the route table (it is an upgrade in the listener) but
@@ -65,7 +66,7 @@ def test_every_documented_operation_is_served(lab, doc):
 def test_undocumented_routes_are_not_served(lab, doc):
     probes = [("GET", "/api/v1/users"), ("GET", "/api/v2/table"), ("POST", "/api/v1/table"),
               ("PUT", "/api/v1/specs/1"), ("PATCH", "/api/v1/runs/1"),
-              ("DELETE", "/api/v1/runs/1"), ("GET", "/api/v1/runs/1/frf"),
+              ("DELETE", "/api/v1/runs/1/signals"), ("GET", "/api/v1/runs/1/frf"),
               ("DELETE", "/api/v1/identifications/1")]
     docs = documented(doc)
     for method, path in probes:

@@ -133,7 +133,7 @@ def cmd_specs_create(c: Client, a):
 
 
 def cmd_specs_list(c: Client, a):
-    page = c.list_specs(limit=a.limit, offset=a.offset)
+    page = c.list_specs(limit=a.limit, offset=a.offset, table=a.table)
     lines = [_spec_line(s) for s in page["items"]]
     lines.append(f"({len(page['items'])} of {page.get('total')})")
     _out(a, page, "\n".join(lines))
@@ -178,7 +178,7 @@ def cmd_identify(c: Client, a):
 
 
 def cmd_identifications_list(c: Client, a):
-    page = c.list_identifications(limit=a.limit, offset=a.offset)
+    page = c.list_identifications(limit=a.limit, offset=a.offset, table=a.table)
     lines = [_ident_line(i) for i in page["items"]] + [f"({len(page['items'])} of {page.get('total')})"]
     _out(a, page, "\n".join(lines))
 
@@ -221,9 +221,24 @@ def cmd_run(c: Client, a):
 
 
 def cmd_runs_list(c: Client, a):
-    page = c.list_runs(limit=a.limit, offset=a.offset, spec_id=a.spec)
+    page = c.list_runs(limit=a.limit, offset=a.offset, spec_id=a.spec, table=a.table)
     lines = [_run_line(r) for r in page["items"]] + [f"({len(page['items'])} of {page.get('total')})"]
     _out(a, page, "\n".join(lines))
+
+
+def cmd_runs_delete(c: Client, a):
+    c.delete_run_signals(a.id)
+    print(f"deleted the signals of run {a.id}; the run and its metrics stay")
+
+
+def cmd_export(c: Client, a):
+    data = c.export_run(a.id) if a.kind == "run" else c.export_identification(a.id)
+    out = a.out or f"{a.kind}{a.id}.nc"
+    if out == "-":
+        sys.stdout.buffer.write(data)
+        return
+    Path(out).write_bytes(data)
+    print(f"wrote {out}: netCDF-4, {len(data)} bytes ({a.kind} {a.id})")
 
 
 def cmd_runs_show(c: Client, a):
@@ -421,6 +436,8 @@ def build_parser() -> argparse.ArgumentParser:
     def paging(sp):
         sp.add_argument("--limit", type=int, default=50)
         sp.add_argument("--offset", type=int, default=0)
+        sp.add_argument("--table", help="a table of a shared archive, or '*' for all "
+                                        "(default: the server's own)")
 
     add("health", cmd_health, "service health (no token needed)")
     add("whoami", cmd_whoami, "name and role of the token")
@@ -485,6 +502,10 @@ def build_parser() -> argparse.ArgumentParser:
     sp = runs.add_parser("show", parents=[common])
     sp.add_argument("id", type=int)
     sp.set_defaults(fn=cmd_runs_show)
+    sp = runs.add_parser("delete", help="delete a finished run's signals (engineer); the run, "
+                                        "its metrics and an audit entry stay", parents=[common])
+    sp.add_argument("id", type=int)
+    sp.set_defaults(fn=cmd_runs_delete)
 
     sp = add("abort", cmd_abort, "abort a run (default: the current one); the drive fades out")
     sp.add_argument("run", type=int, nargs="?")
@@ -511,6 +532,12 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("id", type=int)
     sp.add_argument("--out", required=True, help="output directory")
     sp.add_argument("--decimate", type=int)
+
+    sp = add("export", cmd_export, "a run or an identification as a netCDF-4 file "
+                                   "(netCDF4-python, xarray)")
+    sp.add_argument("kind", choices=["run", "identification"])
+    sp.add_argument("id", type=int)
+    sp.add_argument("--out", help="output file (default KINDID.nc; '-' for standard output)")
 
     sp = add("export-frf", cmd_export_frf, "export an identification's spectra (UFF 58 or CSV)")
     sp.add_argument("id", type=int)

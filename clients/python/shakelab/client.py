@@ -136,9 +136,10 @@ class Client:
         """``POST /api/v1/specs`` (operator) → 201; 422 ValidationError names the bad fields."""
         return Spec(self._post("/api/v1/specs", spec))
 
-    def list_specs(self, limit: int = 50, offset: int = 0) -> dict:
-        """``GET /api/v1/specs`` → ``{"items", "total", "limit", "offset"}``."""
-        page = self._get("/api/v1/specs", params={"limit": limit, "offset": offset})
+    def list_specs(self, limit: int = 50, offset: int = 0, table: str | None = None) -> dict:
+        """``GET /api/v1/specs`` → ``{"items", "total", "limit", "offset"}``: this server's
+        table's specs, or ``table="*"`` every table's in a shared archive, or one table's."""
+        page = self._get("/api/v1/specs", params={"limit": limit, "offset": offset, "table": table})
         page["items"] = [Spec(s) for s in page.get("items", [])]
         return page
 
@@ -162,8 +163,10 @@ class Client:
         body.update({k: v for k, v in fields.items() if v is not None})
         return Identification(self._post("/api/v1/identifications", body))
 
-    def list_identifications(self, limit: int = 50, offset: int = 0) -> dict:
-        page = self._get("/api/v1/identifications", params={"limit": limit, "offset": offset})
+    def list_identifications(self, limit: int = 50, offset: int = 0,
+                             table: str | None = None) -> dict:
+        page = self._get("/api/v1/identifications",
+                         params={"limit": limit, "offset": offset, "table": table})
         page["items"] = [Identification(s) for s in page.get("items", [])]
         return page
 
@@ -198,8 +201,10 @@ class Client:
             body["pace"] = pace
         return Run(self._post("/api/v1/runs", body))
 
-    def list_runs(self, limit: int = 50, offset: int = 0, spec_id: int | None = None) -> dict:
-        page = self._get("/api/v1/runs", params={"limit": limit, "offset": offset, "spec_id": spec_id})
+    def list_runs(self, limit: int = 50, offset: int = 0, spec_id: int | None = None,
+                  table: str | None = None) -> dict:
+        page = self._get("/api/v1/runs", params={"limit": limit, "offset": offset,
+                                                 "spec_id": spec_id, "table": table})
         page["items"] = [Run(s) for s in page.get("items", [])]
         return page
 
@@ -208,6 +213,24 @@ class Client:
 
     def get_run(self, run_id: int) -> Run:
         return Run(self._get(f"/api/v1/runs/{int(run_id)}"))
+
+    def delete_run_signals(self, run_id: int) -> None:
+        """``DELETE /api/v1/runs/{id}`` (engineer) → 204: the run's signals are deleted, the run,
+        its metrics and an audit entry stay; 409 while it runs or for another table's run."""
+        self.request("DELETE", f"/api/v1/runs/{int(run_id)}")
+
+    def export_run(self, run_id: int, format: str = "netcdf") -> bytes:
+        """``GET /api/v1/runs/{id}/export?format=netcdf``: a netCDF-4 file (signals on ``time``
+        with units, the test conditions as attributes) for netCDF4-python or xarray."""
+        return self.request("GET", f"/api/v1/runs/{int(run_id)}/export", params={"format": format},
+                            timeout_s=max(self.timeout_s, 60), raw=True).content
+
+    def export_identification(self, ident_id: int, format: str = "netcdf") -> bytes:
+        """``GET /api/v1/identifications/{id}/export?format=netcdf``: the spectra on
+        ``frequency`` (complex ones as NAME_real/NAME_imag) and the identified parameters."""
+        return self.request("GET", f"/api/v1/identifications/{int(ident_id)}/export",
+                            params={"format": format}, timeout_s=max(self.timeout_s, 60),
+                            raw=True).content
 
     def abort_run(self, run_id: int) -> Run:
         """``POST /api/v1/runs/{id}/abort`` (operator) → 202 (the drive fades out); 409 if the run
