@@ -64,8 +64,6 @@ RecoveryCount Archive::mark_interrupted_on_startup(std::string_view reason, cons
   return count;
 }
 
-std::string Archive::integrity_check() { return db_->integrity_check(); }
-
 ArchiveStats Archive::stats() {
   ArchiveStats out;
   out.database_bytes = db_->size_bytes();

@@ -10,8 +10,10 @@
 
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "storage/audit_repository.hpp"
 #include "storage/database.hpp"
@@ -39,6 +41,21 @@ struct ArchiveStats {
   std::int64_t signal_stored_bytes = 0;  ///< after compression
 };
 
+/// One shake table of the archive, for browsing a fleet.
+struct TableSummary {
+  std::string name;
+  std::int64_t specs = 0;
+  std::int64_t identifications = 0;
+  std::int64_t runs = 0;
+  std::optional<std::string> last_activity_at;  ///< newest created_at of its records (RFC 3339)
+};
+
+/// How far integrity_check() looks.
+enum class IntegrityDepth {
+  kQuick,  ///< the backend's check and the cross-record checks (no signal data is read)
+  kFull,   ///< also decodes every stored signal and spectrum (reads the whole archive)
+};
+
 class Archive {
  public:
   /// Opens (creating if missing) the archive at `url` (open_database(): sqlite:///PATH, a path,
@@ -63,8 +80,21 @@ class Archive {
   RecoveryCount mark_interrupted_on_startup(std::string_view reason,
                                             const std::string& at = now_rfc3339());
 
-  /// The backend's consistency check: "ok" for a healthy database.
-  std::string integrity_check();
+  /// The archive's consistency: "ok", or one line per problem found.
+  /// - the backend's own check: SQLite's `PRAGMA integrity_check` (pages, indexes, constraints)
+  ///   and `PRAGMA foreign_key_check`; on PostgreSQL the page-checksum failures the server
+  ///   counted for this database, indexes left invalid, and amcheck's B-tree check of every
+  ///   index of the archive when the amcheck extension is installed (PostgreSQL checks pages
+  ///   as it reads them; there is no full scan like SQLite's);
+  /// - the same cross-record checks on both: every run's spec and identification, every
+  ///   signal's run, spectrum's and approval's identification exist; no signals remain of a
+  ///   run whose signals were deleted; each signal's stored size is its data's; at most one
+  ///   current approval per table;
+  /// - kFull: every signal decodes to its sample count and every spectrum to whole values.
+  std::string integrity_check(IntegrityDepth depth = IntegrityDepth::kQuick);
+  /// The tables that have records in this archive, by name; this archive's table is always
+  /// among them.
+  std::vector<TableSummary> tables();
   ArchiveStats stats();
 
   Database& database() { return *db_; }

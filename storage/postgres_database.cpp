@@ -374,8 +374,55 @@ std::int64_t PostgresDatabase::size_bytes() {
 
 std::string PostgresDatabase::integrity_check() {
   auto lock_guard = lock();
-  auto s = prepare("SELECT 1");
-  return s.step() ? "ok" : "no answer";
+  std::vector<std::string> problems;
+  {
+    // Page checksums (initdb --data-checksums) are verified as pages are read; the server
+    // counts the failures per database.
+    auto s = prepare(
+        "SELECT coalesce(checksum_failures, 0)::bigint FROM pg_stat_database "
+        "WHERE datname = current_database()");
+    if (s.step() && s.column_int64(0) > 0) {
+      problems.push_back(std::to_string(s.column_int64(0)) +
+                         " page checksum failures in this database (pg_stat_database)");
+    }
+  }
+  std::vector<std::string> btree_indexes;
+  {
+    // An index a crash or a failed CREATE INDEX left unusable is skipped by every query.
+    auto s = prepare(
+        "SELECT quote_ident(n.nspname) || '.' || quote_ident(c.relname), "
+        "i.indisvalid AND i.indisready, a.amname::text FROM pg_index i "
+        "JOIN pg_class c ON c.oid = i.indexrelid JOIN pg_namespace n ON n.oid = c.relnamespace "
+        "JOIN pg_am a ON a.oid = c.relam WHERE n.nspname = current_schema() ORDER BY 1");
+    while (s.step()) {
+      if (s.column_int64(1) == 0) {
+        problems.push_back("index " + s.column_text(0) + " is invalid (REINDEX it)");
+      } else if (s.column_text(2) == "btree") {
+        btree_indexes.push_back(s.column_text(0));
+      }
+    }
+  }
+  std::string amcheck_schema;
+  {
+    auto s = prepare(
+        "SELECT quote_ident(n.nspname) FROM pg_extension e "
+        "JOIN pg_namespace n ON n.oid = e.extnamespace WHERE e.extname = 'amcheck'");
+    if (s.step()) amcheck_schema = s.column_text(0);
+  }
+  // amcheck (CREATE EXTENSION amcheck, by a superuser): the B-tree invariants of each index,
+  // under the same lock as a plain read.
+  for (const auto& index : amcheck_schema.empty() ? std::vector<std::string>{} : btree_indexes) {
+    try {
+      auto s = prepare("SELECT " + amcheck_schema + ".bt_index_check(CAST(? AS regclass))");
+      s.bind(1, index).step();
+    } catch (const StorageError& e) {
+      problems.push_back("amcheck: " + std::string(e.what()));
+    }
+  }
+  if (problems.empty()) return "ok";
+  std::string out;
+  for (const auto& p : problems) out += (out.empty() ? "" : "\n") + p;
+  return out;
 }
 
 }  // namespace shakelab::storage

@@ -38,7 +38,8 @@ class PostgresDatabase final : public Database {
   void set_schema_version(int version) override;
   /// pg_total_relation_size summed over the tables of the current schema.
   std::int64_t size_bytes() override;
-  /// "ok" when the server answers; PostgreSQL checks its own pages (amcheck is the DBA's).
+  /// Page-checksum failures counted for this database, invalid indexes of the schema, and,
+  /// when the amcheck extension is installed, bt_index_check of every B-tree index.
   std::string integrity_check() override;
 
   /// `?`/`?N` parameters to `$N`, leaving quoted literals and identifiers alone.

@@ -1,5 +1,6 @@
 #include "storage/run_repository.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -241,11 +242,12 @@ SignalsRemoved RunRepository::remove_signals(std::int64_t id, const std::string&
   SignalsRemoved out;
   {
     auto s = db_.prepare(
-        "SELECT count(*), CAST(coalesce(sum(stored_bytes), 0) AS BIGINT) FROM run_signals "
-        "WHERE run_id = ?");
+        "SELECT count(*), CAST(coalesce(sum(stored_bytes), 0) AS BIGINT), "
+        "CAST(coalesce(sum(samples), 0) AS BIGINT) * 8 FROM run_signals WHERE run_id = ?");
     s.bind(1, id).step();
     out.signals = s.column_int64(0);
     out.stored_bytes = s.column_int64(1);
+    out.raw_bytes = s.column_int64(2);
   }
   {
     auto s = db_.prepare("DELETE FROM run_signals WHERE run_id = ?");
@@ -255,6 +257,7 @@ SignalsRemoved RunRepository::remove_signals(std::int64_t id, const std::string&
       "UPDATE runs SET signals_deleted_at = ? WHERE id = ? AND signals_deleted_at IS NULL");
   s.bind(1, at).bind(2, id).run();
   out.runs = db_.changes();
+  if (out.runs > 0) out.run_ids.push_back(id);
   t.commit();
   return out;
 }
@@ -281,7 +284,10 @@ SignalsRemoved RunRepository::prune(const std::string& cutoff, bool keep_approve
     out.runs += one.runs;
     out.signals += one.signals;
     out.stored_bytes += one.stored_bytes;
+    out.raw_bytes += one.raw_bytes;
+    out.run_ids.insert(out.run_ids.end(), one.run_ids.begin(), one.run_ids.end());
   }
+  std::sort(out.run_ids.begin(), out.run_ids.end());
   t.commit();
   return out;
 }

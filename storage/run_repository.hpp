@@ -63,9 +63,11 @@ struct SignalInfo {
 
 /// What a deletion of signals freed.
 struct SignalsRemoved {
-  std::int64_t runs = 0;
-  std::int64_t signals = 0;
-  std::int64_t stored_bytes = 0;
+  std::int64_t runs = 0;              ///< runs whose signals were deleted now
+  std::int64_t signals = 0;           ///< signal rows deleted
+  std::int64_t stored_bytes = 0;      ///< their encoded size (what the archive held)
+  std::int64_t raw_bytes = 0;         ///< their size as raw float64 (8 bytes per sample)
+  std::vector<std::int64_t> run_ids;  ///< the runs of `runs`, ascending
 };
 
 /// The outcome passed to finish(). status must be completed, aborted or failed.

@@ -254,11 +254,22 @@ std::int64_t SqliteDatabase::size_bytes() {
 
 std::string SqliteDatabase::integrity_check() {
   auto lock_guard = lock();
-  auto s = prepare("PRAGMA integrity_check");
   std::string out;
+  {
+    auto s = prepare("PRAGMA integrity_check");
+    while (s.step()) {
+      if (!out.empty()) out += "\n";
+      out += s.column_text(0);
+    }
+  }
+  // integrity_check does not look at foreign keys; a row written while they were off would
+  // reference nothing.
+  auto s = prepare("PRAGMA foreign_key_check");
   while (s.step()) {
+    if (out == "ok") out.clear();
     if (!out.empty()) out += "\n";
-    out += s.column_text(0);
+    out += "row " + s.column_text(1) + " of " + s.column_text(0) + " references a missing row of " +
+           s.column_text(2);
   }
   return out;
 }

@@ -49,7 +49,7 @@ class SqliteDatabase final : public Database {
   void set_schema_version(int version) override;
   /// page_count * page_size of the main database.
   std::int64_t size_bytes() override;
-  /// `PRAGMA integrity_check`.
+  /// `PRAGMA integrity_check` and `PRAGMA foreign_key_check`.
   std::string integrity_check() override;
 
   /// `PRAGMA name` read back as text (first column of the first row), e.g. "wal".

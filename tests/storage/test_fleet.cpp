@@ -53,6 +53,39 @@ TEST_P(Fleet, ListingsDefaultToThisTableAndSpanTheFleetOnRequest) {
   EXPECT_THROW(east->specs().count("bad name"), std::invalid_argument);
 }
 
+TEST_P(Fleet, TablesOfTheArchiveWithTheirCounts) {
+  auto east = open("east");
+  // A server with no records yet still sees its own table.
+  auto lone = east->tables();
+  ASSERT_EQ(lone.size(), 1u);
+  EXPECT_EQ(lone[0].name, "east");
+  EXPECT_EQ(lone[0].runs + lone[0].specs + lone[0].identifications, 0);
+  EXPECT_FALSE(lone[0].last_activity_at.has_value());
+
+  auto west = open("west");
+  auto north = open("north");
+  const auto w = west->specs().insert(testing::sample_spec("w"));
+  west->specs().insert(testing::sample_spec("w2"));
+  west->runs().insert(testing::sample_run(w));
+  west->runs().insert(testing::sample_run(w));
+  west->runs().insert(testing::sample_run(w));
+  east->identifications().insert({"{}", "2026-12-15T08:00:00.000Z", "carol"});
+  const auto t = north->tables();  // north has no records: listed as its own, between the two
+  ASSERT_EQ(t.size(), 3u);
+  EXPECT_EQ(t[0].name, "east");
+  EXPECT_EQ(t[0].identifications, 1);
+  EXPECT_EQ(t[0].last_activity_at, "2026-12-15T08:00:00.000Z");
+  EXPECT_EQ(t[1].name, "north");
+  EXPECT_EQ(t[1].runs, 0);
+  EXPECT_EQ(t[2].name, "west");
+  EXPECT_EQ(t[2].specs, 2);
+  EXPECT_EQ(t[2].runs, 3);
+  EXPECT_EQ(t[2].identifications, 0);
+  // the newer of the spec (10:00) and run (10:05) stamps
+  EXPECT_EQ(t[2].last_activity_at, "2026-12-14T10:05:00.000Z");
+  EXPECT_EQ(east->tables().size(), 2u);  // north made nothing: only in its own view
+}
+
 TEST_P(Fleet, OtherTablesRecordsAreReadOnly) {
   auto east = open("east");
   auto west = open("west");

@@ -41,6 +41,8 @@ TEST_P(Retention, DeletingSignalsKeepsTheRunAndItsMetrics) {
   EXPECT_EQ(removed.runs, 1);
   EXPECT_EQ(removed.signals, 2);
   EXPECT_EQ(removed.stored_bytes, before.signal_stored_bytes);
+  EXPECT_EQ(removed.raw_bytes, 2 * 1000 * 8);
+  EXPECT_EQ(removed.run_ids, std::vector<std::int64_t>{run});
   const auto rec = a->runs().get(run);
   EXPECT_EQ(rec->status, RunStatus::kCompleted);
   EXPECT_EQ(rec->metrics, R"({"accel_error_rms_m_s2":0.1})");
@@ -76,6 +78,8 @@ TEST_P(Retention, PruneByAgeKeepsApprovedAndOtherTables) {
   const auto kept = a->runs().prune("2026-03-01T00:00:00.000Z", true, "2026-07-01T00:00:00.000Z");
   EXPECT_EQ(kept.runs, 2);
   EXPECT_EQ(kept.signals, 4);
+  EXPECT_EQ(kept.raw_bytes, 4 * 1000 * 8);
+  EXPECT_EQ(kept.run_ids, (std::vector<std::int64_t>{old_open_loop, old_superseded}));
   EXPECT_TRUE(a->runs().get(old_open_loop)->signals_deleted_at.has_value());
   EXPECT_TRUE(a->runs().get(old_superseded)->signals_deleted_at.has_value());
   EXPECT_FALSE(a->runs().get(old_approved)->signals_deleted_at.has_value());
