@@ -407,6 +407,20 @@ json schemas() {
                    {"offset", {{"type", "integer"}}}},
                   {"items", "total"}, false);
   };
+  s["FleetTable"] =
+      object({{"name", {{"type", "string"}}},
+              {"this_server", {{"type", "boolean"}, {"description", "the table this server runs"}}},
+              {"specs", {{"type", "integer"}}},
+              {"identifications", {{"type", "integer"}}},
+              {"runs", {{"type", "integer"}}},
+              {"last_activity_at",
+               nullable({{"type", "string"},
+                         {"format", "date-time"},
+                         {"description", "newest created_at of the table's records"}})}},
+             {"name", "this_server", "specs", "identifications", "runs"}, false);
+  s["FleetTables"] = object({{"this_table", {{"type", "string"}}},
+                             {"items", {{"type", "array"}, {"items", ref("FleetTable")}}}},
+                            {"this_table", "items"}, false);
   s["SpecList"] = list_of("SpecResource");
   s["IdentificationList"] = list_of("Identification");
   s["RunList"] = list_of("Run");
@@ -692,10 +706,19 @@ std::vector<Op> operations() {
                {401, 403, 404, 409, 500}};
   abort_run.parameters = json::array({id_param()});
   ops.push_back(abort_run);
+  ops.push_back({"get",
+                 "/api/v1/tables",
+                 "the shake tables of this archive (a fleet shares one), by name, with their "
+                 "record counts; this server's own table is always listed",
+                 "viewer",
+                 nullptr,
+                 false,
+                 {{200, json_response("tables", ref("FleetTables"))}},
+                 {401, 403, 500}});
   Op del_run{"delete",
              "/api/v1/runs/{id}",
              "retention: delete a finished run's signals; the run, its metrics and an audit entry "
-             "stay (409 while it runs, or for another table's run)",
+             "saying what was freed stay (409 while it runs, or for another table's run)",
              "engineer",
              nullptr,
              false,

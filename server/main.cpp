@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
       "  shakelab reproduce --out out/reproduce --seeds 3\n"
       "  shakelab token create --role operator --name campaign-bot --data-dir data\n"
       "  shakelab archive prune --older-than 365 --keep-approved\n"
+      "  shakelab archive check --full\n"
       "  shakelab archive copy --from sqlite:///srv/lab/shakelab.db --to "
       "postgresql://shakelab@db:5432/shakelab\n"
       "  shakelab version");
@@ -61,9 +62,17 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"viewer", "operator", "engineer"}));
   tc->add_option("--name", tok.name, "A name for the audit log");
   tc->add_option("--data-dir", tok.data_dir, "Data directory of the server (default: data)");
-  tc->add_option("--config", tok.config_file, "Configuration file giving the data directory");
+  tc->add_option("--config", tok.config_file,
+                 "Configuration file giving the data directory or server.archive");
+  tc->add_option("--archive", tok.archive,
+                 "Archive URL (sqlite:///PATH or postgresql://USER@HOST:PORT/DB); a token is "
+                 "valid on every table of its archive");
+  tc->add_option("--table-name", tok.table_name, "The table named in the token's audit entry");
   t->require_subcommand(1);
-  tc->footer("Example:\n  shakelab token create --role operator --name campaign-bot");
+  tc->footer(
+      "Examples:\n  shakelab token create --role operator --name campaign-bot\n"
+      "  shakelab token create --role engineer --name alice "
+      "--archive postgresql://shakelab@db.lab:5432/shakelab");
 
   ArchiveOptions arc;
   auto* ar = app.add_subcommand("archive", "Retention and migration of the archive.");
@@ -94,6 +103,17 @@ int main(int argc, char** argv) {
   acp->footer(
       "Example:\n  shakelab archive copy --from sqlite:///srv/lab/data/shakelab.db "
       "--to postgresql://shakelab@db.lab:5432/shakelab");
+  auto* ack = ar->add_subcommand(
+      "check",
+      "Check the archive's consistency: the backend's own check (SQLite integrity and foreign "
+      "keys; PostgreSQL checksum failures, invalid indexes, amcheck when installed) and the "
+      "links between records. Exit 1 when a problem is found.");
+  ack->add_flag("--full", arc.full, "Also decode every stored signal and spectrum");
+  ack->add_option("--config", arc.config_file, "Configuration file (server.archive)")
+      ->check(CLI::ExistingFile);
+  ack->add_option("--archive", arc.archive, "sqlite:///PATH or postgresql://USER@HOST:PORT/DB");
+  ack->add_option("--data-dir", arc.data_dir, "Data directory of an SQLite archive");
+  ack->footer("Example:\n  shakelab archive check --full --archive sqlite:///srv/lab/shakelab.db");
   ar->require_subcommand(1);
   app.add_subcommand("version", "Print the version.");
 
@@ -108,6 +128,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("token")) return run_token_create(tok);
     if (ap->parsed()) return run_archive_prune(arc);
     if (acp->parsed()) return run_archive_copy(arc);
+    if (ack->parsed()) return run_archive_check(arc);
     if (app.got_subcommand("version")) {
       std::cout << "shakelab " << SHAKELAB_VERSION << "\n";
       return 0;

@@ -1,7 +1,11 @@
 // `shakelab archive prune` and `shakelab archive copy`: retention and migration between
 // backends, run against the archive directly (a server may be running on it meanwhile).
+#include <pwd.h>
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 
@@ -12,6 +16,14 @@
 
 namespace shakelab::server {
 namespace fs = std::filesystem;
+
+std::string cli_actor() {
+  const passwd* pw = ::getpwuid(::geteuid());
+  const char* user = pw != nullptr ? pw->pw_name : std::getenv("USER");
+  char host[256] = {};
+  if (::gethostname(host, sizeof host - 1) != 0) host[0] = '\0';
+  return std::string("cli:") + (user != nullptr ? user : "?") + (host[0] ? "@" : "") + host;
+}
 
 std::string archive_url_of(const Config& cfg, const std::optional<std::string>& flag) {
   if (flag && !flag->empty()) return *flag;
@@ -26,6 +38,22 @@ Config config_of(const ArchiveOptions& o) {
   if (o.data_dir) cfg.server.data_dir = *o.data_dir;
   if (o.table_name) cfg.table.name = *o.table_name;
   return cfg;
+}
+
+// "3-7,9,12": the run ids of a prune, ascending, ranges joined (an audit entry stays short
+// while naming every run).
+std::string id_ranges(const std::vector<std::int64_t>& ids) {
+  if (ids.empty()) return "none";
+  std::string out;
+  for (std::size_t i = 0; i < ids.size();) {
+    std::size_t j = i;
+    while (j + 1 < ids.size() && ids[j + 1] == ids[j] + 1) ++j;
+    if (!out.empty()) out += ",";
+    out += std::to_string(ids[i]);
+    if (j > i) out += "-" + std::to_string(ids[j]);
+    i = j + 1;
+  }
+  return out;
 }
 
 std::string megabytes(std::int64_t bytes) {
@@ -44,10 +72,12 @@ int run_archive_prune(const ArchiveOptions& o) {
   const auto before = archive.stats();
   const auto now = storage::now_rfc3339();
   const auto removed = archive.runs().prune(cutoff, o.keep_approved, now);
-  archive.audit().append({0, now, "cli", "", "archive prune", "runs", 200,
-                          "signals of " + std::to_string(removed.runs) + " runs finished before " +
-                              cutoff + (o.keep_approved ? " (approved kept)" : "") + ", " +
-                              std::to_string(removed.stored_bytes) + " bytes"});
+  archive.audit().append(
+      {0, now, cli_actor(), "", "archive prune", "runs " + id_ranges(removed.run_ids), 200,
+       "signals of " + std::to_string(removed.runs) + " runs finished before " + cutoff +
+           (o.keep_approved ? " (runs of the approved identification kept)" : "") + " deleted: " +
+           std::to_string(removed.signals) + " signals, " + std::to_string(removed.stored_bytes) +
+           " bytes stored (" + std::to_string(removed.raw_bytes) + " bytes raw) freed"});
   const auto after = archive.stats();
   std::cout << "pruned the signals of " << removed.runs << " runs of table '"
             << archive.table_name() << "' finished before " << cutoff
@@ -55,6 +85,23 @@ int run_archive_prune(const ArchiveOptions& o) {
             << removed.signals << " signals, " << megabytes(removed.stored_bytes) << "; archive "
             << megabytes(before.database_bytes) << " -> " << megabytes(after.database_bytes)
             << " (a file shrinks only with VACUUM, its pages are reused)\n";
+  return 0;
+}
+
+int run_archive_check(const ArchiveOptions& o) {
+  const Config cfg = config_of(o);
+  storage::Archive archive(archive_url_of(cfg, o.archive), cfg.table.name);
+  const auto result = archive.integrity_check(o.full ? storage::IntegrityDepth::kFull
+                                                     : storage::IntegrityDepth::kQuick);
+  const auto stats = archive.stats();
+  std::cout << archive.database().location() << ": " << stats.runs << " runs, " << stats.signals
+            << " signals, " << megabytes(stats.database_bytes) << "\n";
+  if (result != "ok") {
+    std::cout << result << "\n";
+    std::cerr << "shakelab: the archive has problems (above)\n";
+    return 1;
+  }
+  std::cout << "ok" << (o.full ? " (every signal and spectrum decoded)" : "") << "\n";
   return 0;
 }
 

@@ -27,6 +27,8 @@ struct TokenOptions {
   std::string name = "cli";
   std::optional<std::string> data_dir;
   std::string config_file;
+  std::optional<std::string> archive;     ///< overrides server.archive
+  std::optional<std::string> table_name;  ///< overrides table.name (the audit entry's table)
 };
 
 struct ArchiveOptions {
@@ -36,12 +38,15 @@ struct ArchiveOptions {
   std::optional<std::string> table_name;  ///< overrides table.name
   int older_than_days = 0;
   bool keep_approved = false;
+  bool full = false;     ///< check: decode every signal too
   std::string from, to;  ///< copy
 };
 
 struct Config;
 /// The archive URL a command uses: the flag, else server.archive, else sqlite DATA_DIR/shakelab.db.
 std::string archive_url_of(const Config& cfg, const std::optional<std::string>& flag);
+/// Who runs a CLI command, for the audit log: "cli:USER@HOST".
+std::string cli_actor();
 
 /// Adds `reproduce` with its options; the returned callable runs it after parsing.
 std::function<int()> add_reproduce_subcommand(CLI::App& app);
@@ -50,5 +55,6 @@ int run_serve(const ServeOptions& opts);
 int run_token_create(const TokenOptions& opts);
 int run_archive_prune(const ArchiveOptions& opts);
 int run_archive_copy(const ArchiveOptions& opts);
+int run_archive_check(const ArchiveOptions& opts);
 
 }  // namespace shakelab::server

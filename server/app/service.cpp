@@ -147,6 +147,9 @@ void Service::Impl::audit(const http::RequestContext& c, const http::Response& r
     TopLevelId sax;
     (void)nlohmann::json::sax_parse(body, &sax);
     if (sax.id) e.target += " -> id " + *sax.id;
+  }
+  if (e.outcome >= 200 && e.outcome < 300) {
+    e.detail = api::to_valid_utf8(c.audit_detail);
   } else if (e.outcome >= 400 && !body.empty()) {
     try {
       const auto j = nlohmann::json::parse(body);
@@ -273,6 +276,13 @@ void Service::start() {
     }
     ::chmod(path.c_str(), 0600);
     spdlog::info("first start: an engineer token was written to {}", fs::absolute(path).string());
+  } else if (!fs::exists(fs::path(m.cfg.server.data_dir) / "engineer.token")) {
+    // Tokens are the archive's, valid on every table: a server joining a shared archive
+    // finds them made already and writes none, so it says how to get one.
+    spdlog::info(
+        "the archive {} already has its tokens (valid on every table of it); use one, or "
+        "create one: shakelab token create --role engineer --name NAME --archive {}",
+        m.db_path, m.db_path);
   }
 
   telemetry::HubSettings hs;

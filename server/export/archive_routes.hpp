@@ -17,8 +17,10 @@ namespace shakelab::exporting {
 /// table name; a malformed name is a 400 naming query.table.
 storage::TableSelector table_query(const std::string& value);
 
-/// Adds DELETE /api/v1/runs/{id} (engineer), GET /api/v1/runs/{id}/export and
-/// GET /api/v1/identifications/{id}/export (viewer; ?format=netcdf, the default and only one).
+/// Adds DELETE /api/v1/runs/{id} (engineer; its audit entry says what was freed),
+/// GET /api/v1/runs/{id}/export and GET /api/v1/identifications/{id}/export (viewer;
+/// ?format=netcdf, the default and only one), and GET /api/v1/tables (viewer: the fleet's
+/// tables in this archive, with their record counts).
 void register_archive_routes(server::http::Router& router, storage::Archive& archive);
 
 /// Prometheus text: shakelab_archive_size_bytes, shakelab_archive_runs,

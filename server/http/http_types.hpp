@@ -72,6 +72,9 @@ struct RequestContext {
   std::string remote;                         ///< peer address
   Caller caller;
   std::string route;  ///< the matched route template, for metrics
+  /// What a state-changing handler did, in words, for its audit entry (e.g. what a deletion
+  /// freed); empty: the entry names the request only.
+  std::string audit_detail;
 };
 
 /// Builds a JSON response with the given status.

@@ -10,7 +10,7 @@ import netCDF4
 import numpy as np
 import xarray as xr
 
-from conftest import REPO, assert_problem, random_spec
+from conftest import REPO, assert_problem, binary, random_spec
 
 sys.path.insert(0, str(REPO / "clients" / "python"))
 from shakelab.client import Client  # noqa: E402
@@ -120,3 +120,48 @@ def test_delete_removes_signals_keeps_metrics_and_audit(lab):
     assert (f"/api/v1/runs/{run['id']}", 204) in [(a[1], a[2]) for a in audit]
     assert lab.delete(f"/api/v1/runs/{run['id']}").status_code == 204  # already gone: same
     assert_problem(lab.delete("/api/v1/runs/999999"), 404, "not-found")
+    # The audit entries say who deleted and what was freed, and that the second freed nothing.
+    freed = lab.db().execute("SELECT actor, role, detail FROM audit_log WHERE action = "
+                             "'DELETE /api/v1/runs/{id}' AND outcome = 204 AND target = ? "
+                             "ORDER BY id", (f"/api/v1/runs/{run['id']}",)).fetchall()
+    assert len(freed) == 2, freed
+    assert freed[0][1] == "engineer" and freed[0][0]
+    assert freed[0][2].startswith(f"signals of run {run['id']} deleted: 7 signals, "), freed[0]
+    assert "bytes raw) freed" in freed[0][2]
+    assert "already deleted at " + after["signals_deleted_at"] in freed[1][2], freed[1]
+    assert freed[1][2].endswith("nothing freed")
+
+
+def test_tables_of_the_archive(lab):
+    t = lab.get("/api/v1/tables", role="viewer").json()
+    assert t["this_table"] == "table-1"
+    assert [i["name"] for i in t["items"]] == ["table-1"]
+    mine = t["items"][0]
+    assert mine["this_server"] is True
+    assert mine["runs"] == lab.get("/api/v1/runs").json()["total"]
+    assert mine["specs"] == lab.get("/api/v1/specs").json()["total"]
+    assert lab.get("/api/v1/tables", role=None).status_code == 401
+
+
+def test_prune_audits_who_and_what_and_check_passes(make_server):
+    lab = make_server()  # its own archive: prune takes every finished run of the table
+    lab.identify()
+    _, run = finished_run(lab, "prune")
+    db = f"sqlite://{lab.data_dir / 'shakelab.db'}"
+    out = subprocess.run([str(binary()), "archive", "prune", "--older-than", "0", "--archive", db],
+                         check=True, capture_output=True, text=True)
+    assert "pruned the signals of" in out.stdout
+    row = lab.db().execute("SELECT actor, target, detail FROM audit_log WHERE action = "
+                           "'archive prune' ORDER BY id DESC LIMIT 1").fetchone()
+    assert row[0].startswith("cli:"), row
+    pruned = set()
+    for part in row[1].removeprefix("runs ").split(","):
+        a, _, b = part.partition("-")
+        pruned.update(range(int(a), int(b or a) + 1))
+    assert run["id"] in pruned, row
+    assert "bytes raw) freed" in row[2] and "signals of " in row[2]
+    assert lab.get(f"/api/v1/runs/{run['id']}").json()["signals_deleted_at"]
+    check = subprocess.run([str(binary()), "archive", "check", "--full", "--archive", db],
+                           capture_output=True, text=True)
+    assert check.returncode == 0 and check.stdout.strip().endswith(
+        "ok (every signal and spectrum decoded)"), check.stdout + check.stderr

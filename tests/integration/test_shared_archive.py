@@ -171,3 +171,42 @@ def test_killing_one_server_recovers_only_its_jobs(fleet):
     assert east.get(f"/api/v1/runs/{done['id']}").json()["status"] == "completed"
     assert east.wait_status(f"/api/v1/runs/{east_running['id']}",
                             {"completed", "aborted"})["status"] == "completed"
+
+
+def test_tokens_are_the_archives_and_a_joining_server_says_how_to_get_one(fleet, archive_url,
+                                                                          tmp_path):
+    east = fleet("east").start()
+    # West's controller PC has no token file: west creates none (the archive has tokens) and
+    # its log names the command that makes one.
+    west = TableServer(tmp_path / "west-pc", archive_url, "west", {})
+    west.data_dir.mkdir(parents=True)
+    port_file = west.data_dir / "port"
+    log = west.data_dir / "server.log"
+    proc = subprocess.Popen([str(binary()), "serve", "--port", "0", "--port-file", str(port_file),
+                             "--config", str(west.config_file), "--log-level", "info"],
+                            stdout=open(log, "wb"), stderr=subprocess.STDOUT)
+    try:
+        deadline = time.monotonic() + 30
+        while "listening" not in (log.read_text() if log.exists() else "") \
+                and time.monotonic() < deadline and proc.poll() is None:
+            time.sleep(0.1)
+        text = log.read_text()
+        assert "shakelab token create --role engineer --name NAME --archive " + archive_url in text
+        assert not (west.data_dir / "engineer.token").exists()
+        west.port = int(port_file.read_text())
+        # The token made that way works on both tables; so does east's first-start token.
+        out = subprocess.run([str(binary()), "token", "create", "--role", "operator", "--name",
+                              "west-operator", "--archive", archive_url, "--table-name", "west"],
+                             check=True, capture_output=True, text=True)
+        token = out.stdout.strip().splitlines()[-1]
+        assert "valid on every table" in out.stderr
+        for server in (east, west):
+            r = server.request("GET", "/api/v1/whoami", token=token)
+            assert r.json() == {"name": "west-operator", "role": "operator"}, r.text
+        assert west.request("GET", "/api/v1/whoami", token=east.token("engineer")).status_code == 200
+        tables = east.get("/api/v1/tables").json()
+        assert tables["this_table"] == "east"
+        assert [(t["name"], t["this_server"]) for t in tables["items"]] == [("east", True)]
+    finally:
+        proc.terminate()
+        proc.wait(timeout=15)

@@ -94,7 +94,8 @@ def _table_line(t: dict) -> str:
     cj = t.get("current_job")
     job = f"{cj['type']} {cj['id']} {100 * (cj.get('progress') or 0):.0f}%" if cj else "no job"
     fault = t.get("fault")
-    s = f"{t.get('state')}  {job}  approved identification {_fmt(t.get('approved_identification_id'))}" \
+    s = f"{t.get('table_name', '')}  {t.get('state')}  {job}  " \
+        f"approved identification {_fmt(t.get('approved_identification_id'))}" \
         f"  plant {t.get('plant')}  pace {t.get('pace')}"
     if fault:
         s += f"\nFAULT {fault.get('reason')}: {fault.get('detail')} at {fault.get('at')}"
@@ -104,6 +105,16 @@ def _table_line(t: dict) -> str:
 def cmd_table(c: Client, a):
     t = c.table()
     _out(a, t, _table_line(t))
+
+
+def cmd_tables(c: Client, a):
+    t = c.tables()
+    lines = [f"{'':2}{'table':<24} {'specs':>6} {'identifications':>15} {'runs':>6}  last activity"]
+    for i in t.get("items", []):
+        mark = "* " if i.get("this_server") else "  "
+        lines.append(f"{mark}{i.get('name', ''):<24} {i.get('specs', 0):>6} {i.get('identifications', 0):>15} "
+                     f"{i.get('runs', 0):>6}  {i.get('last_activity_at') or '-'}")
+    _out(a, t, "\n".join(lines))
 
 
 def cmd_reset(c: Client, a):
@@ -442,6 +453,7 @@ def build_parser() -> argparse.ArgumentParser:
     add("health", cmd_health, "service health (no token needed)")
     add("whoami", cmd_whoami, "name and role of the token")
     add("table", cmd_table, "table state, current job, approved identification")
+    add("tables", cmd_tables, "the tables of the server's archive (* marks the server's own)")
     add("reset", cmd_reset, "clear a table fault (operator)")
 
     specs = sub.add_parser("specs", help="test specifications", parents=[common]).add_subparsers(dest="sub", required=True)

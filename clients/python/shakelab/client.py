@@ -127,6 +127,12 @@ class Client:
         """``GET /api/v1/table``: state, current job, approved identification, loop figures."""
         return self._get("/api/v1/table")
 
+    def tables(self) -> dict:
+        """``GET /api/v1/tables``: the shake tables of the server's archive (a fleet shares one),
+        ``{"this_table": NAME, "items": [{"name", "this_server", "specs", "identifications",
+        "runs", "last_activity_at"}]}``."""
+        return self._get("/api/v1/tables")
+
     def reset_table(self) -> dict:
         """``POST /api/v1/table/reset`` (operator): clear a fault; 409 if not in fault."""
         return self._post("/api/v1/table/reset")
