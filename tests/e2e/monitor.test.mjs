@@ -52,12 +52,14 @@ function freePort() {
 const dataDir = mkdtempSync(join(tmpdir(), "shakelab-e2e-"));
 const profile = mkdtempSync(join(tmpdir(), "shakelab-e2e-chromium-"));
 mkdirSync(ART, { recursive: true });
-let server, context;
+let server, other, context;
 const port = await freePort();
 const base = `http://127.0.0.1:${port}`;
+const otherPort = await freePort();
+const otherBase = `http://127.0.0.1:${otherPort}`;
 
-async function api(method, path, body, token) {
-  const res = await fetch(base + path, {
+async function api(method, path, body, token, at = base) {
+  const res = await fetch(at + path, {
     method, headers: { Authorization: `Bearer ${token}`, ...(body ? { "Content-Type": "application/json" } : {}) },
     body: body ? JSON.stringify(body) : undefined,
   });
@@ -65,10 +67,10 @@ async function api(method, path, body, token) {
   if (!res.ok) throw new Error(`${method} ${path} -> ${res.status} ${text}`);
   return text ? JSON.parse(text) : null;
 }
-async function waitJob(kind, id, token, timeoutMs = 120_000) {
+async function waitJob(kind, id, token, timeoutMs = 120_000, at = base) {
   const final = kind === "runs" ? ["completed", "aborted", "failed", "interrupted"] : ["completed", "failed", "interrupted"];
   return until(`${kind} ${id} to finish`, async () => {
-    const j = await api("GET", `/api/v1/${kind}/${id}`, null, token);
+    const j = await api("GET", `/api/v1/${kind}/${id}`, null, token, at);
     return final.includes(j.status) ? j : null;
   }, timeoutMs, 200);
 }
@@ -84,8 +86,15 @@ try {
       "--data-dir", dataDir, "--static", join(ROOT, "clients/web")], { stdio: ["ignore", "pipe", "pipe"] });
   } else {
     if (!existsSync(BIN)) throw new Error(`server binary ${BIN} not found (build it, or set SHAKELAB_BIN)`);
-    server = spawn(BIN, ["serve", "--config", cfg, "--port", String(port), "--data-dir", dataDir, "--pace", "fast"],
-      { cwd: ROOT, stdio: ["ignore", "pipe", "pipe"] });
+    // A fleet of two tables on one (SQLite) archive: "bay-2" starts first and makes the
+    // archive's engineer token, "bay-1" is the monitor's server.
+    other = spawn(BIN, ["serve", "--config", cfg, "--port", String(otherPort), "--data-dir", dataDir, "--pace", "fast",
+      "--table-name", "bay-2"], { cwd: ROOT, stdio: ["ignore", "pipe", "pipe"] });
+    other.stdout.on("data", (d) => log.push(String(d)));
+    other.stderr.on("data", (d) => log.push(String(d)));
+    await until("bay-2 health", async () => (await fetch(`${otherBase}/api/v1/health`)).ok, 30_000);
+    server = spawn(BIN, ["serve", "--config", cfg, "--port", String(port), "--data-dir", dataDir, "--pace", "fast",
+      "--table-name", "bay-1"], { cwd: ROOT, stdio: ["ignore", "pipe", "pipe"] });
   }
   server.stdout.on("data", (d) => log.push(String(d)));
   server.stderr.on("data", (d) => log.push(String(d)));
@@ -110,6 +119,27 @@ try {
   const ident2 = await api("POST", "/api/v1/identifications", { blocks: 2, block_duration_s: 2, band_hz: [1, 100] }, token);
   await waitJob("identifications", ident2.id, token);
 
+  // ---- the other table's records (same archive, same token): an approved identification, a
+  // spec and a run, and an unapproved identification
+  let foreign = null;
+  if (!FAKE) {
+    const oi = await api("POST", "/api/v1/identifications", { blocks: 2, block_duration_s: 2, band_hz: [1, 100],
+      simulation: { noise: false, seed: 3 } }, token, otherBase);
+    await waitJob("identifications", oi.id, token, 120_000, otherBase);
+    await api("POST", `/api/v1/identifications/${oi.id}/approve`, {}, token, otherBase);
+    const os = await api("POST", "/api/v1/specs", { name: "bay-2-random", reference: { kind: "random", band_hz: [1, 40],
+      duration_s: 2, peak_accel_m_s2: 5, seed: 4, window: "hann" }, controller: { kind: "fl_tvc", tvc_gains: { kd: 3, kv: 2, ka: 1 } },
+      acceptance: { accel_error_rms_m_s2: 1.0 }, level_db: 0 }, token, otherBase);
+    const or = await api("POST", "/api/v1/runs", { spec_id: os.id, simulation: { noise: false, seed: 5 } }, token, otherBase);
+    await waitJob("runs", or.id, token, 120_000, otherBase);
+    const oi2 = await api("POST", "/api/v1/identifications", { blocks: 2, block_duration_s: 2, band_hz: [1, 100] }, token, otherBase);
+    await waitJob("identifications", oi2.id, token, 120_000, otherBase);
+    foreign = { ident: oi2.id, spec: os.id, run: or.id };
+    const tables = await api("GET", "/api/v1/tables", null, token);
+    check(tables.this_table === "bay-1" && tables.items.map((t) => t.name).join(",") === "bay-1,bay-2",
+      `GET /api/v1/tables lists the fleet: ${tables.items.map((t) => `${t.name} (${t.runs} runs)`).join(", ")}`);
+  }
+
   // ---- browser
   context = await chromium.launchPersistentContext(profile, {
     executablePath: CHROMIUM, headless: true, viewport: { width: 1400, height: 1000 },
@@ -132,6 +162,7 @@ try {
   await page.click("#token-submit");
   await page.waitForSelector("#who-role", { timeout: 10_000 });
   check((await page.textContent("#who-role")) === "engineer", "signed in as engineer");
+  if (!FAKE) check((await page.textContent("#table-name")) === "table bay-1", "header shows this server's table name");
   check((await page.evaluate(() => sessionStorage.getItem("shakelab.token"))) === token, "token kept in sessionStorage");
   await page.waitForFunction(() => window.__shakelab.live.connected, null, { timeout: 15_000 });
   check(true, "telemetry WebSocket connected");
@@ -176,6 +207,49 @@ try {
   check(Math.abs(shown - want) <= 1e-12 * Math.max(1, Math.abs(want)) && Math.abs(Number(text) - want) <= 0.5e-4 + 1e-9 * want,
     `run ${run.id} listed with RMS error ${text} m/s² (API ${want})`);
   await page.screenshot({ path: join(ART, "monitor-runs.png"), fullPage: true });
+
+  // ---- the fleet: this table by default, all tables, one other table; its records read-only
+  if (foreign) {
+    const listed = async () => page.$$eval("#runs-table tbody tr[data-run-id]", (rows) =>
+      rows.map((r) => ({ id: Number(r.dataset.runId), table: r.querySelector("td.col-table").textContent,
+        foreign: r.querySelector("td.col-table").classList.contains("foreign"), shown: getComputedStyle(r.querySelector("td.col-table")).display !== "none" })));
+    await page.waitForSelector(`#runs-table-select option[value="bay-2"]`, { state: "attached", timeout: 10_000 });
+    let rows = await listed();
+    check(rows.every((r) => r.table === "bay-1" && !r.shown), `this table's runs only by default (${rows.length} rows, table column hidden)`);
+    await page.selectOption("#runs-table-select", "*");
+    await page.waitForSelector(`tr[data-run-id="${foreign.run}"]`, { timeout: 10_000 });
+    rows = await listed();
+    check(rows.some((r) => r.table === "bay-2" && r.foreign && r.shown) && rows.some((r) => r.table === "bay-1" && !r.foreign),
+      `all tables: ${rows.map((r) => `${r.id}@${r.table}`).join(" ")}, the other table's marked`);
+    await page.selectOption("#runs-table-select", "bay-2");
+    await page.waitForFunction(() => [...document.querySelectorAll("#runs-table tbody tr[data-run-id]")].every((r) =>
+      r.querySelector("td.col-table").textContent === "bay-2"), null, { timeout: 10_000 });
+    check(true, "one other table's runs");
+    await page.screenshot({ path: join(ART, "monitor-fleet-runs.png"), fullPage: true });
+    await page.goto(base + `/#/runs/${foreign.run}`);
+    await page.waitForSelector("#run-foreign", { timeout: 10_000 });
+    await page.waitForFunction(() => document.querySelectorAll("#run-plots .uplot").length >= 5, null, { timeout: 20_000 });
+    check((await page.textContent("#run-foreign")).includes("bay-2"), "another table's run opens read-only, with its signals");
+    await page.goto(base + "/#/specs");
+    await page.waitForSelector(`tr[data-spec-id="${foreign.spec}"]`, { timeout: 10_000 });
+    const ownSpecShown = !!(await page.$(`tr[data-spec-id="${spec.id}"]`));
+    const foreignRunButton = !!(await page.$(`tr[data-spec-id="${foreign.spec}"] button[data-run]`));
+    check(!ownSpecShown && !foreignRunButton,
+      "specs: the table chosen on the runs page is kept (bay-2 only), its spec without a Run button");
+    await page.selectOption("#specs-table-select", "*");
+    await page.waitForSelector(`tr[data-spec-id="${spec.id}"] button[data-run]`, { timeout: 10_000 });
+    check(!(await page.$(`tr[data-spec-id="${foreign.spec}"] button[data-run]`)), "all tables' specs: Run only on this table's");
+    await page.goto(base + `/#/identifications/${foreign.ident}`);
+    await page.waitForSelector("#id-foreign", { timeout: 10_000 });
+    await page.waitForFunction(() => document.querySelectorAll("#id-plots .uplot").length >= 7, null, { timeout: 20_000 });
+    check(await page.isHidden("#id-approve"), "another table's completed identification: spectra drawn, no Approve for the engineer");
+    await page.screenshot({ path: join(ART, "monitor-fleet-identification.png"), fullPage: true });
+    await page.goto(base + "/#/runs");
+    await page.selectOption("#runs-table-select", "");
+    await page.waitForFunction(() => [...document.querySelectorAll("#runs-table tbody tr[data-run-id]")].every((r) =>
+      r.querySelector("td.col-table").textContent === "bay-1"), null, { timeout: 10_000 });
+    check(true, "back to this table's runs");
+  }
 
   // ---- an interlock trip as it happens: event, fault card, reset by an operator (or engineer)
   const tripSpec = await api("POST", "/api/v1/specs", {
@@ -236,10 +310,12 @@ try {
   } catch { /* best effort */ }
 } finally {
   if (context) await context.close().catch(() => {});
-  if (server && server.exitCode === null) {
-    server.kill("SIGTERM");
-    await Promise.race([new Promise((r) => server.on("exit", r)), sleep(5000)]);
-    if (server.exitCode === null) server.kill("SIGKILL");
+  for (const p of [server, other]) {
+    if (p && p.exitCode === null) {
+      p.kill("SIGTERM");
+      await Promise.race([new Promise((r) => p.on("exit", r)), sleep(5000)]);
+      if (p.exitCode === null) p.kill("SIGKILL");
+    }
   }
   rmSync(profile, { recursive: true, force: true });
   if (!failed) rmSync(dataDir, { recursive: true, force: true });

@@ -30,6 +30,40 @@ export async function api(method, path, body) {
 }
 
 export const get = (p) => api("GET", p);
+
+// The fleet: several tables (servers) may share one archive. `own` is this server's table
+// (GET /api/v1/table); `selected` the listings' choice: "" this table, "*" all, or a name.
+// Records of another table are shown read-only (the server would answer 409).
+export const fleet = {
+  own: null,
+  get selected() { return sessionStorage.getItem("shakelab.table") || ""; },
+  set selected(v) { if (v) sessionStorage.setItem("shakelab.table", v); else sessionStorage.removeItem("shakelab.table"); },
+};
+export const isForeign = (rec) => !!(rec && rec.table_name && fleet.own && rec.table_name !== fleet.own);
+export const tableQuery = () => (fleet.selected ? `&table=${encodeURIComponent(fleet.selected)}` : "");
+
+/** Fills a <select> with "this table", "all tables" and every other table of the archive;
+ *  onChange runs after the choice is stored. The table element gets class "fleet" (showing
+ *  its table column) whenever more than this table is listed. */
+export async function tablePicker(select, tableEl, onChange) {
+  let tables = [];
+  try { tables = (await get("/api/v1/tables")).items || []; } catch { /* own table only */ }
+  const cur = fleet.selected;
+  const opts = [["", `this table (${fleet.own ?? "?"})`], ["*", "all tables"],
+    ...tables.filter((t) => !t.this_server).map((t) => [t.name, `${t.name} (${t.runs} runs)`])];
+  if (cur && !opts.some(([v]) => v === cur)) opts.push([cur, cur]);
+  select.innerHTML = opts.map(([v, l]) => `<option value="${esc(v)}"${v === cur ? " selected" : ""}>${esc(l)}</option>`).join("");
+  tableEl.classList.toggle("fleet", cur !== "");
+  select.onchange = () => {
+    fleet.selected = select.value;
+    tableEl.classList.toggle("fleet", select.value !== "");
+    onChange();
+  };
+}
+/** The table column's cell of a listing row (hidden unless the listing is of the fleet). */
+export function tableCell(rec) {
+  return `<td class="col-table${isForeign(rec) ? " foreign" : ""}">${esc(rec.table_name || "")}</td>`;
+}
 export const post = (p, b = {}) => api("POST", p, b);
 
 export const ROLES = ["viewer", "operator", "engineer"];

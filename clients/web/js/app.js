@@ -1,5 +1,5 @@
 // ShakeLab monitor: sign-in with a token kept in sessionStorage, hash routing between views.
-import { session, get, ProblemError, esc } from "./api.js";
+import { session, get, ProblemError, esc, fleet } from "./api.js";
 import { mountLive, liveStats } from "./live.js";
 import { mountRuns, mountRun } from "./runs.js";
 import { mountIdentifications, mountIdentification } from "./identifications.js";
@@ -26,6 +26,7 @@ async function signIn(token) {
   session.token = token;
   try {
     session.who = await whoami();
+    fleet.own = (await get("/api/v1/table")).table_name || null;
   } catch (e) {
     session.token = null;
     session.who = null;
@@ -39,6 +40,7 @@ function showLogin(message = "") {
   document.getElementById("nav").hidden = true;
   document.getElementById("login-error").textContent = message;
   document.getElementById("who").innerHTML = "";
+  document.getElementById("table-name").textContent = "";
   document.getElementById("token-input").focus();
 }
 
@@ -47,6 +49,8 @@ function showApp() {
   main.hidden = false;
   document.getElementById("nav").hidden = false;
   const w = session.who || {};
+  document.getElementById("table-name").textContent = fleet.own ? `table ${fleet.own}` : "";
+  document.title = fleet.own ? `ShakeLab · ${fleet.own}` : "ShakeLab monitor";
   document.getElementById("who").innerHTML =
     `<span id="who-name">${esc(w.name)}</span> <span class="pill" id="who-role">${esc(w.role)}</span> <button id="sign-out">sign out</button>`;
   document.getElementById("sign-out").onclick = () => { session.token = null; session.who = null; route(); };

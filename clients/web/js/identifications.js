@@ -1,33 +1,35 @@
 // Identifications list, and an identification page: AF/FRF/IF/voltage FRF magnitude and phase,
 // coherence, hydraulic parameters, approval history, and Approve for engineer tokens.
 import { get, post, hasRole, fmt, esc, pill, when } from "./api.js";
-import { viewRoot } from "./api.js";
+import { viewRoot, fleet, isForeign, tableQuery, tablePicker, tableCell } from "./api.js";
 import { bode, linePlot, destroy, COLORS } from "./plots.js";
 
 export function mountIdentifications(main) {
   main = viewRoot(main); // a detached root stays valid for late async updates
-  main.innerHTML = `<div class="card"><h2>Identifications</h2>
-    <table id="ids-table"><thead><tr><th class="num">id</th><th>status</th><th></th><th>created</th><th>by</th>
+  main.innerHTML = `<div class="card"><div class="row"><h2 style="margin:0">Identifications</h2>
+    <select id="ids-table-select" title="which tables' identifications"></select></div>
+    <table id="ids-table"><thead><tr><th class="num">id</th><th class="col-table">table</th><th>status</th><th></th><th>created</th><th>by</th>
     <th class="num">blocks × s</th><th>band Hz</th><th>estimator</th><th class="num">min coherence</th></tr></thead><tbody></tbody></table>
     <p class="error" id="ids-error"></p></div>`;
   const $ = (i) => main.querySelector("#" + i);
   async function load() {
     try {
-      const page = await get("/api/v1/identifications?limit=100&offset=0");
+      const page = await get(`/api/v1/identifications?limit=100&offset=0${tableQuery()}`);
       const items = (page.items || []).slice().sort((a, b) => b.id - a.id);
       $("ids-table").querySelector("tbody").innerHTML = items.map((i) => {
         const q = i.quality || {}, r = i.request || {};
-        return `<tr class="clickable" data-id="${i.id}"><td class="num">${i.id}</td><td>${pill(i.status)}</td>
+        return `<tr class="clickable" data-id="${i.id}"><td class="num">${i.id}</td>${tableCell(i)}<td>${pill(i.status)}</td>
           <td>${i.approved ? pill("approved") : ""}</td><td>${when(i.created_at)}</td><td>${esc(i.created_by)}</td>
           <td class="num">${r.blocks ?? "–"} × ${r.block_duration_s ?? "–"}</td><td>${(r.band_hz || []).join("–")}</td>
           <td>${esc(r.estimator || "")}</td><td class="num">${fmt(q.min_coherence_in_band)}</td></tr>`;
-      }).join("") || `<tr><td colspan="9" class="muted">none yet</td></tr>`;
+      }).join("") || `<tr><td colspan="10" class="muted">none yet</td></tr>`;
     } catch (e) { $("ids-error").textContent = e.message; }
   }
   $("ids-table").onclick = (ev) => {
     const tr = ev.target.closest("tr[data-id]");
     if (tr) location.hash = `#/identifications/${tr.dataset.id}`;
   };
+  tablePicker($("ids-table-select"), $("ids-table"), load);
   load();
   const timer = setInterval(load, 3000);
   return () => clearInterval(timer);
@@ -37,7 +39,7 @@ const FUNCS = [["af", "AF", "(m/s²)/N"], ["frf", "FRF", "(m/s²)/(N/s)"], ["if"
 
 export function mountIdentification(main, id) {
   main = viewRoot(main); // a detached root stays valid for late async updates
-  main.innerHTML = `<div class="card"><div class="row"><h2 style="margin:0">Identification ${id}</h2><span id="id-status"></span>
+  main.innerHTML = `<div class="card"><div class="row"><h2 style="margin:0">Identification ${id}</h2><span id="id-status"></span><span id="id-table"></span>
     <button class="approve" id="id-approve" hidden>Approve</button><a href="#/identifications" style="margin-left:auto">all identifications</a></div>
     <div class="grid" style="margin-top:10px"><dl class="kv" id="id-info"></dl><dl class="kv" id="id-quality"></dl><dl class="kv" id="id-params"></dl></div>
     <h3 style="margin-top:12px">Approvals</h3><div id="id-approvals" class="muted">none</div>
@@ -52,7 +54,11 @@ export function mountIdentification(main, id) {
       const i = await get(`/api/v1/identifications/${id}`);
       $("id-status").innerHTML = pill(i.status) + (i.approved ? " " + pill("approved") : "");
       // Approve only for an engineer token, and only where the server would accept it.
-      $("id-approve").hidden = !(hasRole("engineer") && i.status === "completed" && !i.approved);
+      // ... and only for this server's table: another table approves its own hydraulics.
+      $("id-approve").hidden = isForeign(i) || !(hasRole("engineer") && i.status === "completed" && !i.approved);
+      $("id-table").innerHTML = isForeign(i)
+        ? `<span class="foreign-note" id="id-foreign">table ${esc(i.table_name)} · read-only here</span>`
+        : `<span class="muted">table ${esc(i.table_name || fleet.own || "")}</span>`;
       const r = i.request || {};
       $("id-info").innerHTML = [["created", `${when(i.created_at)} by ${esc(i.created_by)}`], ["started", when(i.started_at)],
         ["finished", when(i.finished_at)], ["blocks", `${r.blocks ?? "–"} × ${r.block_duration_s ?? "–"} s`],

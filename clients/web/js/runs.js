@@ -1,6 +1,6 @@
 // Runs list with metrics, and a run page with its archived signals plotted.
 import { get, post, hasRole, fmt, esc, pill, when } from "./api.js";
-import { viewRoot } from "./api.js";
+import { viewRoot, fleet, isForeign, tableQuery, tablePicker, tableCell } from "./api.js";
 import { linePlot, destroy, COLORS } from "./plots.js";
 
 const specNames = new Map();
@@ -14,9 +14,9 @@ async function specName(id) {
 export function mountRuns(main) {
   main = viewRoot(main); // a detached root stays valid for late async updates
   main.innerHTML = `<div class="card"><div class="row"><h2 style="margin:0">Runs</h2>
-    <span class="muted" id="runs-total"></span>
+    <span class="muted" id="runs-total"></span><select id="runs-table-select" title="which tables' runs"></select>
     <span style="margin-left:auto" class="row"><button id="runs-prev">‹</button><button id="runs-next">›</button></span></div>
-    <table id="runs-table"><thead><tr><th class="num">id</th><th>spec</th><th>status</th><th class="num">level dB</th>
+    <table id="runs-table"><thead><tr><th class="num">id</th><th class="col-table">table</th><th>spec</th><th>status</th><th class="num">level dB</th>
     <th>created</th><th class="num">duration s</th><th class="num">RMS error m/s²</th><th class="num">peak error m/s²</th>
     <th class="num">peak x mm</th><th>acceptance</th><th>abort</th></tr></thead><tbody></tbody></table>
     <p class="error" id="runs-error"></p></div>`;
@@ -26,7 +26,7 @@ export function mountRuns(main) {
 
   async function load() {
     try {
-      const page = await get(`/api/v1/runs?limit=${limit}&offset=${offset}`);
+      const page = await get(`/api/v1/runs?limit=${limit}&offset=${offset}${tableQuery()}`);
       const items = (page.items || []).slice().sort((a, b) => b.id - a.id);
       const names = await Promise.all(items.map((r) => specName(r.spec_id)));
       $("runs-total").textContent = `${offset + 1}–${offset + items.length} of ${page.total}`;
@@ -35,7 +35,7 @@ export function mountRuns(main) {
         const acc = m.acceptance_passed === undefined || m.acceptance_passed === null ? "–" :
           pill(m.acceptance_passed ? "pass" : "fail");
         return `<tr class="clickable" data-id="${r.id}" data-run-id="${r.id}">
-          <td class="num">${r.id}</td><td>${esc(names[i])} <span class="muted">#${r.spec_id}</span></td>
+          <td class="num">${r.id}</td>${tableCell(r)}<td>${esc(names[i])} <span class="muted">#${r.spec_id}</span></td>
           <td>${pill(r.status)}${r.status === "running" ? ` ${Math.round(100 * (r.progress || 0))}%` : ""}</td>
           <td class="num">${fmt(r.level_db, 1)}</td><td>${when(r.created_at)}</td>
           <td class="num">${fmt(m.duration_s, 2)}</td>
@@ -43,7 +43,7 @@ export function mountRuns(main) {
           <td class="num">${fmt(m.accel_error_peak_m_s2, 3)}</td>
           <td class="num">${m.peak_displacement_m === undefined || m.peak_displacement_m === null ? "–" : fmt(1e3 * m.peak_displacement_m, 2)}</td>
           <td>${acc}</td><td>${esc(r.abort_reason || "")}</td></tr>`;
-      }).join("") || `<tr><td colspan="11" class="muted">no runs yet</td></tr>`;
+      }).join("") || `<tr><td colspan="12" class="muted">no runs yet</td></tr>`;
       $("runs-prev").disabled = offset === 0;
       $("runs-next").disabled = offset + limit >= page.total;
       $("runs-error").textContent = "";
@@ -55,6 +55,7 @@ export function mountRuns(main) {
   };
   $("runs-prev").onclick = () => { offset = Math.max(0, offset - limit); load(); };
   $("runs-next").onclick = () => { offset += limit; load(); };
+  tablePicker($("runs-table-select"), $("runs-table"), () => { offset = 0; load(); });
   load();
   const timer = setInterval(() => { if (!stopped) load(); }, 2000);
   return () => { stopped = true; clearInterval(timer); };
@@ -62,7 +63,7 @@ export function mountRuns(main) {
 
 export function mountRun(main, id) {
   main = viewRoot(main); // a detached root stays valid for late async updates
-  main.innerHTML = `<div class="card"><div class="row"><h2 style="margin:0">Run ${id}</h2><span id="run-status"></span>
+  main.innerHTML = `<div class="card"><div class="row"><h2 style="margin:0">Run ${id}</h2><span id="run-status"></span><span id="run-table"></span>
     <button class="danger" id="run-abort" hidden>Abort</button><a href="#/runs" style="margin-left:auto">all runs</a></div>
     <div class="grid" style="margin-top:10px"><dl class="kv" id="run-info"></dl><dl class="kv" id="run-metrics"></dl>
     <div><table id="run-bands"><thead><tr><th>band Hz</th><th class="num">RMS error m/s²</th></tr></thead><tbody></tbody></table></div></div>
@@ -78,7 +79,11 @@ export function mountRun(main, id) {
       const spec = await get(`/api/v1/specs/${r.spec_id}`).catch(() => null);
       const m = r.metrics || {};
       $("run-status").innerHTML = pill(r.status) + (r.status === "running" ? ` ${Math.round(100 * (r.progress || 0))}%` : "");
-      $("run-abort").hidden = !(hasRole("operator") && (r.status === "running" || r.status === "queued"));
+      // Another table's run is read-only here: only its own server can abort it.
+      $("run-abort").hidden = isForeign(r) || !(hasRole("operator") && (r.status === "running" || r.status === "queued"));
+      $("run-table").innerHTML = isForeign(r)
+        ? `<span class="foreign-note" id="run-foreign">table ${esc(r.table_name)} · read-only here</span>`
+        : `<span class="muted">table ${esc(r.table_name || fleet.own || "")}</span>`;
       const thr = spec?.spec?.acceptance?.accel_error_rms_m_s2;
       const info = [["spec", spec ? `<a href="#/specs">${esc(spec.name)}</a> #${r.spec_id}` : r.spec_id],
         ["identification", r.identification_id ? `<a href="#/identifications/${r.identification_id}">${r.identification_id}</a>` : "–"],
@@ -100,6 +105,10 @@ export function mountRun(main, id) {
         return;
       }
       clearInterval(timer); timer = null;
+      if (r.signals_deleted_at) {
+        $("run-plot-note").textContent = `signals deleted at ${when(r.signals_deleted_at)} (retention); the metrics remain`;
+        return;
+      }
       if (!plots.length) await drawSignals(r, thr);
     } catch (e) { $("run-error").textContent = e.message; }
   }
