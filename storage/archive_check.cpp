@@ -100,7 +100,7 @@ std::vector<TableSummary> Archive::tables() {
       "UNION ALL SELECT table_name, 0, count(*), 0, max(created_at) FROM identifications "
       "GROUP BY table_name "
       "UNION ALL SELECT table_name, 0, 0, count(*), max(created_at) FROM runs "
-      "GROUP BY table_name) AS t GROUP BY table_name ORDER BY table_name");
+      "GROUP BY table_name) AS t GROUP BY table_name");
   std::vector<TableSummary> out;
   while (s.step()) {
     TableSummary t;
@@ -113,14 +113,10 @@ std::vector<TableSummary> Archive::tables() {
   }
   const bool own =
       std::any_of(out.begin(), out.end(), [&](const TableSummary& t) { return t.name == table_; });
-  if (!own) {
-    TableSummary t;
-    t.name = table_;
-    out.insert(std::upper_bound(
-                   out.begin(), out.end(), t,
-                   [](const TableSummary& a, const TableSummary& b) { return a.name < b.name; }),
-               std::move(t));
-  }
+  if (!own) out.push_back(TableSummary{table_, 0, 0, 0, std::nullopt});
+  // By name, byte-wise: the same order from both backends, whatever the database's collation.
+  std::sort(out.begin(), out.end(),
+            [](const TableSummary& a, const TableSummary& b) { return a.name < b.name; });
   return out;
 }
 
