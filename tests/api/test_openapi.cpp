@@ -55,6 +55,7 @@ TEST(OpenApi, EveryContractRouteIsDocumentedWithResponses) {
       {"DELETE", "/api/v1/runs/{id}"},
       {"GET", "/api/v1/runs/{id}/export"},
       {"GET", "/api/v1/identifications/{id}/export"},
+      {"GET", "/api/v1/tables"},
       {"GET", "/api/v1/telemetry"},
   };
   const auto routes = documented_routes();

@@ -179,7 +179,7 @@ def test_tokens_are_the_archives_and_a_joining_server_says_how_to_get_one(fleet,
     # West's controller PC has no token file: west creates none (the archive has tokens) and
     # its log names the command that makes one.
     west = TableServer(tmp_path / "west-pc", archive_url, "west", {})
-    west.data_dir.mkdir(parents=True)
+    west.data_dir.mkdir(parents=True, exist_ok=True)
     port_file = west.data_dir / "port"
     log = west.data_dir / "server.log"
     proc = subprocess.Popen([str(binary()), "serve", "--port", "0", "--port-file", str(port_file),
