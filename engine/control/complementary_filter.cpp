@@ -42,4 +42,12 @@ double ComplementaryVelocityFilter::update(double x_meas_m, double a_meas_m_s2) 
   return v_hat_;
 }
 
+double ComplementaryVelocityFilter::predict(double a_meas_m_s2) noexcept {
+  const double v_pred = v_hat_ + 0.5 * dt_s_ * (a_prev_ + a_meas_m_s2);
+  x_hat_ += 0.5 * dt_s_ * (v_hat_ + v_pred);
+  v_hat_ = v_pred;
+  a_prev_ = a_meas_m_s2;
+  return v_hat_;
+}
+
 }  // namespace shakelab::control

@@ -24,6 +24,9 @@ class ComplementaryVelocityFilter {
   void reset(double x0_m = 0.0, double v0_m_s = 0.0, double a0_m_s2 = 0.0) noexcept;
   /// One sample of measured displacement and acceleration; returns the velocity estimate (m/s).
   [[nodiscard]] double update(double x_meas_m, double a_meas_m_s2) noexcept;
+  /// One sample without a displacement (its sensor has failed): the acceleration alone is
+  /// integrated, the position estimate dead-reckoned. RT-safe.
+  double predict(double a_meas_m_s2) noexcept;
   [[nodiscard]] double velocity_m_s() const noexcept { return v_hat_; }
   [[nodiscard]] double position_m() const noexcept { return x_hat_; }
 

@@ -20,7 +20,6 @@ FlTvcOptions FlTvcOptions::from_config(const ControllerConfig& cfg, double dt_s)
   o.dt_s = dt_s;
   o.tvc_enabled = cfg.kind == ControllerKind::kFlTvc;
   o.gains = cfg.tvc;
-  o.velocity_crossover_hz = cfg.velocity_crossover_hz;
   o.variant = cfg.variant;
   return o;
 }
@@ -28,8 +27,7 @@ FlTvcOptions FlTvcOptions::from_config(const ControllerConfig& cfg, double dt_s)
 FlTvcController::FlTvcController(const FlParams& params, const FlTvcOptions& options)
     : params_(params),
       options_(options),
-      bdf4_(options.dt_s),
-      velocity_(options.dt_s, options.velocity_crossover_hz) {
+      bdf4_(options.dt_s) {
   // Validate through the same checks an identification goes through.
   sysid::HydraulicEstimate est;
   est.area_m2 = params.area_m2;
@@ -45,18 +43,14 @@ FlTvcController::FlTvcController(const FlParams& params, const FlTvcOptions& opt
 
 void FlTvcController::reset() noexcept {
   bdf4_.reset(0.0);
-  velocity_.reset();
   y_prev_m_ = 0.0;
   y_model_m_ = 0.0;
   last_ = Diagnostics{};
 }
 
-void FlTvcController::set_tvc_gains(double kd, double kv, double ka) noexcept {
-  options_.gains = TvcGains{kd, kv, ka};
-}
-
-double FlTvcController::update(const io::Measurements& m, const Setpoint& sp) noexcept {
-  const double v_hat = velocity_.update(m.x_m, m.a_m_s2);
+double FlTvcController::update(const io::Measurements& m, double velocity_m_s,
+                               const Setpoint& sp) noexcept {
+  const double v_hat = velocity_m_s;
   const bool positive =
       options_.branch == BranchSource::kMeasuredSpool ? m.spool_m >= 0.0 : y_prev_m_ >= 0.0;
   const FlTerms terms = fl_terms(params_, positive, m.x_m, v_hat, m.p1_pa, m.p2_pa);

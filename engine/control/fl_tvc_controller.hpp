@@ -3,7 +3,6 @@
 /// desired pressure-force derivative, spool-dynamics inversion, and the parallel TVC.
 /// ControllerKind::kFlTvc and kFl are this class with the TVC on or off.
 #include "engine/control/bdf4.hpp"
-#include "engine/control/complementary_filter.hpp"
 #include "engine/control/controller_config.hpp"
 #include "engine/control/cycle_controller.hpp"
 #include "engine/control/feedback_linearization.hpp"
@@ -26,7 +25,6 @@ struct FlTvcOptions {
   double dt_s = 1e-4;
   bool tvc_enabled = true;  ///< false: ControllerKind::kFl
   TvcGains gains;           ///< Eq 24, SI
-  double velocity_crossover_hz = 2.0;
   BranchSource branch = BranchSource::kPreviousDemand;
   /// kPaper: Eq 20 (BDF4) spool inversion, TVC voltage added at the valve input.
   /// kImproved (issue 8): the spool inversion is exact for a command held over the step
@@ -41,8 +39,8 @@ struct FlTvcOptions {
   static FlTvcOptions from_config(const ControllerConfig& cfg, double dt_s);
 };
 
-/// Per cycle (all noexcept, allocation-free):
-///   v_hat = complementary filter (x_meas, a_meas)
+/// Per cycle (all noexcept, allocation-free), with v_hat the cycle's velocity estimate (the
+/// caller's complementary filter of x_meas and a_meas):
 ///   y_des = Eq 19 with measured x, P1, P2, the estimate v_hat and the setpoint's dp_des
 ///   u_FL  = Eq 20 with Eq 21 (BDF4) for dy_des/dt, clamped to +/- the valve limit
 ///   u     = u_FL + u_TVC (Eq 24, if enabled), clamped to +/- the valve limit.
@@ -63,8 +61,8 @@ class FlTvcController final : public CycleController {
 
   FlTvcController(const FlParams& params, const FlTvcOptions& options);
   void reset() noexcept override;
-  [[nodiscard]] double update(const io::Measurements& m, const Setpoint& sp) noexcept override;
-  void set_tvc_gains(double kd, double kv, double ka) noexcept override;
+  [[nodiscard]] double update(const io::Measurements& m, double velocity_m_s,
+                              const Setpoint& sp) noexcept override;
   [[nodiscard]] const Diagnostics& last() const noexcept { return last_; }
   [[nodiscard]] const FlParams& params() const noexcept { return params_; }
   [[nodiscard]] const FlTvcOptions& options() const noexcept { return options_; }
@@ -73,7 +71,6 @@ class FlTvcController final : public CycleController {
   FlParams params_;
   FlTvcOptions options_;
   Bdf4Differentiator bdf4_;
-  ComplementaryVelocityFilter velocity_;
   double y_prev_m_ = 0.0;
   double y_model_m_ = 0.0;    ///< kImproved: spool predicted by Eq 1 from the commands written
   double spool_decay_ = 0.0;  ///< exp(-dt/tau_sp), identified tau
@@ -85,7 +82,8 @@ class FlTvcController final : public CycleController {
 class FeedForwardController final : public CycleController {
  public:
   void reset() noexcept override {}
-  [[nodiscard]] double update(const io::Measurements& /*m*/, const Setpoint& sp) noexcept override {
+  [[nodiscard]] double update(const io::Measurements& /*m*/, double /*velocity_m_s*/,
+                              const Setpoint& sp) noexcept override {
     return sp.u_ff_v;
   }
 };

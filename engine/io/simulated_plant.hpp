@@ -7,6 +7,7 @@
 #include "engine/io/measurements.hpp"
 #include "engine/io/plant.hpp"
 #include "engine/io/simulation_control.hpp"
+#include "engine/io/simulation_truth.hpp"
 #include "engine/plant/plant_model.hpp"
 #include "engine/plant/plant_params.hpp"
 #include "engine/plant/plant_state.hpp"
@@ -27,7 +28,7 @@ namespace shakelab::io {
 ///
 /// Measured acceleration is the true table acceleration at the end of the step (Eq 9
 /// evaluated at the new state), plus noise.
-class SimulatedPlant final : public Plant, public SimulationControl {
+class SimulatedPlant final : public Plant, public SimulationControl, public SimulationTruth {
  public:
   /// Throws std::invalid_argument on bad parameters. Starts at rest (reset()).
   explicit SimulatedPlant(const plant::PlantParams& params, NoiseSettings noise = {});
@@ -48,8 +49,9 @@ class SimulatedPlant final : public Plant, public SimulationControl {
   [[nodiscard]] const plant::PlantState& true_state() const noexcept { return state_; }
   [[nodiscard]] const plant::PlantModel& model() const noexcept { return model_; }
   [[nodiscard]] const plant::PlantParams& params() const noexcept { return params_; }
-  /// True table acceleration at the current state, m/s^2.
-  [[nodiscard]] double true_table_accel_m_s2() const noexcept { return true_accel_m_s2_; }
+  /// True table acceleration at the current state, m/s^2 (io::SimulationTruth).
+  [[nodiscard]] double true_table_accel_m_s2() const noexcept override { return true_accel_m_s2_; }
+  [[nodiscard]] bool sensor_noise_enabled() const noexcept override { return noise_.enabled; }
   /// Voltage the valve saw over the last step (command + noise, saturated).
   [[nodiscard]] double valve_input_v() const noexcept { return last_valve_input_v_; }
   /// Replaces the state (tests: start from a chosen condition). Recomputes the measurements.

@@ -10,7 +10,6 @@
 #include "engine/control/feedback_linearization.hpp"
 #include "engine/control/fl_tvc_controller.hpp"
 #include "engine/control/response_shaping.hpp"
-#include "engine/signal/fft.hpp"
 #include "engine/signal/integration.hpp"
 #include "engine/sysid/excitation.hpp"
 
@@ -24,7 +23,54 @@ KnownPlant KnownPlant::from(const plant::PlantParams& p) {
   k.return_pressure_pa = p.hydraulic.return_pressure_pa;
   k.valve_limit_v = p.hydraulic.valve_input_limit_v;
   k.end_stop_m = p.hydraulic.end_stop_m();
+  k.piston_area_m2 = p.hydraulic.area_m2;
+  k.moving_mass_kg = p.structure.table_mass_kg + p.hydraulic.rod_mass_kg +
+                     p.structure.storeys * p.structure.storey_mass_kg;
+  k.valve_velocity_gain_m_s_v = p.hydraulic.spool_gain_m_v * p.hydraulic.flow_gain() *
+                                std::sqrt(0.5 * (k.supply_pressure_pa - k.return_pressure_pa)) /
+                                p.hydraulic.area_m2;
+  k.spool_time_constant_s = p.hydraulic.spool_time_constant_s;
+  k.bulk_modulus_pa = p.hydraulic.bulk_modulus_pa;
   return k;
+}
+
+rt::StopModel KnownPlant::stop_model() const {
+  rt::StopModel m;
+  m.moving_mass_kg = moving_mass_kg;
+  m.valve_velocity_gain_m_s_v = valve_velocity_gain_m_s_v;
+  m.spool_time_constant_s = spool_time_constant_s;
+  m.piston_area_m2 = piston_area_m2;
+  m.bulk_modulus_pa = bulk_modulus_pa;
+  m.chamber_volume_m3 = chamber_volume_m3;
+  return m;
+}
+
+rt::StopModel stop_model_from(const sysid::IdentificationResult& ident, const KnownPlant& known) {
+  rt::StopModel m = known.stop_model();
+  const auto& h = ident.hydraulics;
+  if (h.area_m2 > 0.0 && h.spool_gain_m_v > 0.0 && h.flow_gain > 0.0 &&
+      h.spool_time_constant_s > 0.0) {
+    m.piston_area_m2 = h.area_m2;
+    m.spool_time_constant_s = h.spool_time_constant_s;
+    if (h.bulk_modulus_pa > 0.0) m.bulk_modulus_pa = h.bulk_modulus_pa;
+    m.valve_velocity_gain_m_s_v =
+        h.spool_gain_m_v * h.flow_gain *
+        std::sqrt(0.5 * (known.supply_pressure_pa - known.return_pressure_pa)) / h.area_m2;
+  }
+  const auto& r = ident.response;
+  std::vector<double> masses;
+  for (std::size_t k = 0; k < r.freq_hz.size() && k < r.af.size(); ++k) {
+    const bool coherent = k < r.coherence.size() &&
+                          r.coherence[k] >= ident.settings.coherence_floor;
+    if (r.freq_hz[k] >= 0.5 && r.freq_hz[k] <= 2.0 && coherent && std::abs(r.af[k]) > 0.0) {
+      masses.push_back(1.0 / std::abs(r.af[k]));
+    }
+  }
+  if (!masses.empty()) {
+    std::nth_element(masses.begin(), masses.begin() + masses.size() / 2, masses.end());
+    m.moving_mass_kg = masses[masses.size() / 2];
+  }
+  return m;
 }
 
 control::DriveConvolution convolution_of(control::Variant v) {
@@ -58,6 +104,7 @@ std::unique_ptr<rt::Job> build_run_job(const RunInputs& in, const KnownPlant& kn
   job->limits.valve_limit_v = known.valve_limit_v;
   job->velocity_crossover_hz = in.controller.velocity_crossover_hz;
   job->piston_area_m2 = ident ? ident->hydraulics.area_m2 : 5.9e-3;
+  job->stop_model = ident ? stop_model_from(*ident, known) : known.stop_model();
 
   const auto& a = in.a_ref_m_s2;
   using control::ControllerKind;
@@ -82,7 +129,8 @@ std::unique_ptr<rt::Job> build_run_job(const RunInputs& in, const KnownPlant& kn
           known.return_pressure_pa, known.valve_limit_v);
       job->controller = std::make_unique<control::FlTvcController>(
           fl, control::FlTvcOptions::from_config(in.controller, known.dt_s));
-      job->has_tvc = in.controller.kind == ControllerKind::kFlTvc;
+      job->has_reference_motion = true;
+      job->stop_actuation = rt::StopActuation::kForceRate;
       break;
     }
     case ControllerKind::kClassical: {
@@ -94,6 +142,14 @@ std::unique_ptr<rt::Job> build_run_job(const RunInputs& in, const KnownPlant& kn
       if (drive.size() != a.size())
         throw std::invalid_argument("classical drive and reference lengths differ");
       job->setpoints = control::make_feedforward_setpoints(a, drive);
+      // The drive plays a_ref: its motion, integrated without drift, is what a stop fades.
+      const auto motion =
+          signal::integrate_band_limited(a, known.dt_s, in.band_lo_hz, in.band_hi_hz);
+      for (std::size_t i = 0; i < job->setpoints.size(); ++i) {
+        job->setpoints[i].d_ref_m = motion.displacement[i];
+        job->setpoints[i].v_ref_m_s = motion.velocity[i];
+      }
+      job->has_reference_motion = true;
       job->controller = std::make_unique<control::FeedForwardController>();
       break;
     }
@@ -125,6 +181,7 @@ std::unique_ptr<rt::Job> build_identification_job(const sysid::IdentificationSet
   job->limits = limits;
   job->limits.valve_limit_v = known.valve_limit_v;
   job->limits.rms_abort_m_s2 = 0.0;  // nothing to track
+  job->stop_model = known.stop_model();
   job->prepare(known.dt_s, known.end_stop_m);
   return job;
 }
@@ -150,57 +207,6 @@ sysid::IdentificationRecord identification_record(const rt::Job& job,
   std::copy_n(r.ysp.begin(), n, rec.spool_m.begin());
   std::copy_n(r.load_cell.begin(), n, rec.load_cell_n.begin());
   return rec;
-}
-
-RunMetrics run_metrics(const rt::Job& job, double dt_s) {
-  RunMetrics m;
-  const auto& r = job.recording;
-  const std::size_t n = std::min(job.samples_executed, r.samples);
-  m.duration_s = static_cast<double>(n) * dt_s;
-  if (n == 0) return m;
-  double se = 0, sr = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    se += r.err[i] * r.err[i];
-    sr += r.aref[i] * r.aref[i];
-    m.accel_error_peak_m_s2 = std::max(m.accel_error_peak_m_s2, std::abs(r.err[i]));
-    m.peak_displacement_m = std::max(m.peak_displacement_m, std::abs(r.x[i]));
-    m.peak_accel_m_s2 = std::max(m.peak_accel_m_s2, std::abs(r.a[i]));
-    m.reference_peak_accel_m_s2 = std::max(m.reference_peak_accel_m_s2, std::abs(r.aref[i]));
-  }
-  m.accel_error_rms_m_s2 = std::sqrt(se / static_cast<double>(n));
-  m.accel_error_rms_rel = sr > 0 ? std::sqrt(se / sr) : 0.0;
-
-  // Velocity from the measured acceleration by drift-free band-limited integration: the
-  // difference of a noisy displacement would be dominated by sensor noise.
-  const std::vector<double> a(r.a.begin(), r.a.begin() + static_cast<std::ptrdiff_t>(n));
-  if (n >= 16) {
-    const auto motion = signal::integrate_band_limited(a, dt_s, 0.2, std::min(200.0, 0.45 / dt_s));
-    for (double v : motion.velocity)
-      m.peak_velocity_m_s = std::max(m.peak_velocity_m_s, std::abs(v));
-  }
-
-  // Per-band RMS error by Parseval over the tracking phase.
-  const std::size_t nfft = signal::next_fast_size(n);
-  std::vector<double> e(nfft, 0.0);
-  std::copy_n(r.err.begin(), n, e.begin());
-  signal::RealFft fft(nfft);
-  std::vector<std::complex<double>> E(fft.bins());
-  fft.forward(e.data(), E.data());
-  const double df = 1.0 / (static_cast<double>(nfft) * dt_s);
-  const double edges[][2] = {{0, 1}, {1, 10}, {10, 40}, {40, 80}, {80, 200}};
-  for (const auto& b : edges) {
-    double p = 0;
-    for (std::size_t k = 0; k < E.size(); ++k) {
-      const double f = static_cast<double>(k) * df;
-      if (f < b[0] || f >= b[1]) continue;
-      const bool edge = (k == 0) || (nfft % 2 == 0 && k == E.size() - 1);
-      p += (edge ? 1.0 : 2.0) * std::norm(E[k]);
-    }
-    // sum |e|^2 over n samples = (1/nfft) * sum over the full spectrum.
-    m.bands.push_back(
-        {b[0], b[1], std::sqrt(p / static_cast<double>(nfft) / static_cast<double>(n))});
-  }
-  return m;
 }
 
 }  // namespace shakelab::jobs

@@ -11,6 +11,7 @@
 #include "engine/control/controller_config.hpp"
 #include "engine/control/drive.hpp"
 #include "engine/plant/plant_params.hpp"
+#include "engine/jobs/run_metrics.hpp"
 #include "engine/rt/job.hpp"
 #include "engine/sysid/identification_record.hpp"
 #include "engine/sysid/identification_result.hpp"
@@ -36,6 +37,8 @@ struct RunInputs {
 
 /// The known quantities a controller may use (v0, Ps, PR, valve limit, dt, Aw nominal for the
 /// recorded dp): a lab knows them by construction. The rest comes from the identification.
+/// The last five are data-sheet figures a stop falls back on when a job has no
+/// identification (an identification job, an open-loop record).
 struct KnownPlant {
   double dt_s = 1e-4;
   double chamber_volume_m3 = 8.86e-4;
@@ -43,12 +46,26 @@ struct KnownPlant {
   double return_pressure_pa = 0.0;
   double valve_limit_v = 10.0;
   double end_stop_m = 0.1502;  ///< v0/Aw of the actuator's data sheet
+  double piston_area_m2 = 5.9e-3;
+  double moving_mass_kg = 5080.0;            ///< table, rod and specimen
+  double valve_velocity_gain_m_s_v = 0.226;  ///< no-load table velocity per servovalve volt
+  double spool_time_constant_s = 0.01;
+  double bulk_modulus_pa = 1.5e9;
   static KnownPlant from(const plant::PlantParams& p);
+  /// The stop's plant model from these figures alone.
+  [[nodiscard]] rt::StopModel stop_model() const;
 };
 
 /// How a variant convolves a drive with an inverse response: circularly over the block (the
 /// paper), or linearly, zero-padded (improved: no wrap of the response tail back to t = 0).
 [[nodiscard]] control::DriveConvolution convolution_of(control::Variant variant);
+
+/// The stop's plant model from an identification (FL and classical jobs): Aw, tau and the
+/// velocity gain C_sp g sqrt((Ps - PR)/2) / Aw from the hydraulic estimate; the moving mass
+/// from the IF's free-mass asymptote (median of 1/|AF| over the 0.5-2 Hz bins whose coherence
+/// reaches the identification's floor), else the data sheet's.
+[[nodiscard]] rt::StopModel stop_model_from(const sysid::IdentificationResult& ident,
+                                            const KnownPlant& known);
 
 /// A run job: reference -> drive (FL: IF x FFT(a_ref); classical: voltage IF x FFT(a_ref) or
 /// the given drive; open loop: the drive) -> setpoints, controller, limits. `ident` is needed
@@ -66,28 +83,5 @@ std::unique_ptr<rt::Job> build_identification_job(const sysid::IdentificationSet
 /// The identification record the post-processing reads, from a finished identification job.
 sysid::IdentificationRecord identification_record(const rt::Job& job,
                                                   const sysid::IdentificationSettings& s);
-
-/// RMS acceleration error in one frequency band.
-struct BandError {
-  double lo_hz = 0.0;
-  double hi_hz = 0.0;
-  double rms_m_s2 = 0.0;
-};
-
-/// Figures of a finished run, over its tracking phase (settle phases excluded).
-struct RunMetrics {
-  double accel_error_rms_m_s2 = 0.0;
-  double accel_error_peak_m_s2 = 0.0;
-  double accel_error_rms_rel = 0.0;  ///< rms(err) / rms(aref)
-  double peak_displacement_m = 0.0;
-  double peak_velocity_m_s = 0.0;  ///< from the recorded displacement (central difference)
-  double peak_accel_m_s2 = 0.0;
-  double reference_peak_accel_m_s2 = 0.0;
-  double duration_s = 0.0;       ///< tracking time executed
-  std::vector<BandError> bands;  ///< per-band RMS error (Parseval over the tracking phase)
-};
-
-/// Metrics of the job's tracking phase. The bands are 0-1, 1-10, 10-40, 40-80, 80-200 Hz.
-RunMetrics run_metrics(const rt::Job& job, double dt_s);
 
 }  // namespace shakelab::jobs

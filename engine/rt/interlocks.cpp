@@ -80,6 +80,26 @@ void InterlockLimits::validate(double end_stop_m, double dt_s) const {
   positive("valve_limit_v", valve_limit_v);
   positive("saturation_time_s", saturation_time_s);
   positive("abort_fade_s", abort_fade_s);
+  positive("stop_accel_limit_m_s2", stop_accel_limit_m_s2);
+  positive("stop_jerk_m_s3", stop_jerk_m_s3);
+  if (!std::isfinite(stop_accel_min_m_s2) || stop_accel_min_m_s2 < 0.0 ||
+      stop_accel_min_m_s2 > stop_accel_limit_m_s2) {
+    bad("stop_accel_min_m_s2", stop_accel_min_m_s2, "must lie in [0, stop_accel_limit_m_s2]");
+  }
+  if (!std::isfinite(stop_accel_max_m_s2) || stop_accel_max_m_s2 < stop_accel_limit_m_s2) {
+    bad("stop_accel_max_m_s2", stop_accel_max_m_s2, "must be finite and >= stop_accel_limit_m_s2");
+  }
+  if (!std::isfinite(stop_jerk_max_m_s3) || stop_jerk_max_m_s3 < stop_jerk_m_s3) {
+    bad("stop_jerk_max_m_s3", stop_jerk_max_m_s3, "must be finite and >= stop_jerk_m_s3");
+  }
+  if (!std::isfinite(stop_margin_m) || stop_margin_m < 0.0 ||
+      !(stroke_limit_m < end_stop_m - stop_margin_m)) {
+    std::ostringstream os;
+    os << "interlocks: stop_margin_m = " << stop_margin_m
+       << " must be >= 0 and leave the end stops minus it (" << end_stop_m - stop_margin_m
+       << " m) beyond stroke_limit_m = " << stroke_limit_m;
+    throw std::invalid_argument(os.str());
+  }
   if (!std::isfinite(pressure_min_pa) || !std::isfinite(pressure_max_pa) ||
       !(pressure_min_pa < pressure_max_pa)) {
     std::ostringstream os;
@@ -102,12 +122,19 @@ void InterlockLimits::validate(double end_stop_m, double dt_s) const {
   }
 }
 
+double braking_stop_position_m(const InterlockLimits& l, double x_m, double v_m_s) noexcept {
+  return x_m + std::copysign(stop_distance_m(v_m_s, 0.5 * l.stop_accel_limit_m_s2, l.stop_jerk_m_s3),
+                             v_m_s);
+}
+
 InterlockChecker::InterlockChecker(std::size_t max_window_samples)
     : window_(std::make_unique<double[]>(max_window_samples > 0 ? max_window_samples : 1)),
       capacity_(max_window_samples > 0 ? max_window_samples : 1) {}
 
-bool InterlockChecker::arm(const InterlockLimits& limits, double dt_s) noexcept {
+bool InterlockChecker::arm(const InterlockLimits& limits, double dt_s,
+                           bool frozen_applies) noexcept {
   limits_ = limits;
+  frozen_applies_ = frozen_applies && limits.frozen_cycles > 0;
   dt_s_ = dt_s;
   const double n = limits.rms_abort_m_s2 > 0.0 ? std::round(limits.rms_window_s / dt_s) : 1.0;
   const bool fits = n >= 1.0 && n <= static_cast<double>(capacity_);
@@ -129,12 +156,7 @@ double InterlockChecker::rms_error_m_s2() const noexcept {
   return mean_sq > 0.0 ? std::sqrt(mean_sq) : 0.0;
 }
 
-Trip InterlockChecker::check(const io::Measurements& m, const InterlockInputs& in) noexcept {
-  // 0. The I/O link: when it has failed, the readings are not of this cycle at all.
-  if (m.io_fault) {
-    return {TripReason::kIo, static_cast<double>(m.stale_cycles), 0.0, SensorChannel::kNone};
-  }
-  // 1. Sensor sanity: a non-finite reading invalidates every check below.
+Trip InterlockChecker::non_finite(const io::Measurements& m) noexcept {
   const struct {
     double v;
     SensorChannel c;
@@ -150,10 +172,36 @@ Trip InterlockChecker::check(const io::Measurements& m, const InterlockInputs& i
   for (const auto& ch : channels) {
     if (!std::isfinite(ch.v)) return {TripReason::kSensor, ch.v, 0.0, ch.c};
   }
+  return {};
+}
 
-  // 2. Stroke, velocity, pressures: instantaneous limits.
+Trip InterlockChecker::check(const io::Measurements& m, const InterlockInputs& in) noexcept {
+  // 0. The I/O link: when it has failed, the readings are not of this cycle at all.
+  if (m.io_fault) {
+    return {TripReason::kIo, static_cast<double>(m.stale_cycles), 0.0, SensorChannel::kNone};
+  }
+  // 1. Sensor sanity: a non-finite reading invalidates every check below.
+  if (const Trip t = non_finite(m); t.tripped()) return t;
+
+  // 2. Stroke, velocity, pressures: instantaneous limits. The stroke is checked where the
+  // table is and where it would come to rest if stopped now at half the stop's acceleration
+  // limit (a braking curve): the stop that follows a trip on it fits inside the stroke limit
+  // with the other half of the limit to spare for what the tracking gets wrong.
   if (std::abs(m.x_m) > limits_.stroke_limit_m) {
     return {TripReason::kStroke, m.x_m, limits_.stroke_limit_m, SensorChannel::kDisplacement};
+  }
+  double lo = 0.0, hi = 0.0;
+  if (in.stop_range_given) {
+    lo = in.stop_lo_m;
+    hi = in.stop_hi_m;
+  } else {
+    lo = hi = braking_stop_position_m(limits_, m.x_m, in.velocity_m_s);
+  }
+  if (hi > limits_.stroke_limit_m) {
+    return {TripReason::kStroke, hi, limits_.stroke_limit_m, SensorChannel::kDisplacement};
+  }
+  if (lo < -limits_.stroke_limit_m) {
+    return {TripReason::kStroke, lo, limits_.stroke_limit_m, SensorChannel::kDisplacement};
   }
   if (!std::isfinite(in.velocity_m_s) || std::abs(in.velocity_m_s) > limits_.velocity_limit_m_s) {
     return {TripReason::kVelocity, in.velocity_m_s, limits_.velocity_limit_m_s,
@@ -195,7 +243,7 @@ Trip InterlockChecker::check(const io::Measurements& m, const InterlockInputs& i
   }
 
   // 5. Frozen sensors: bit-identical readings while the drive asks for motion.
-  if (limits_.frozen_cycles > 0 && in.drive_active && was_active_ && have_last_) {
+  if (frozen_applies_ && in.drive_active && was_active_ && have_last_) {
     frozen_x_ = std::bit_cast<std::uint64_t>(m.x_m) == std::bit_cast<std::uint64_t>(last_x_)
                     ? frozen_x_ + 1
                     : 0;
@@ -209,7 +257,7 @@ Trip InterlockChecker::check(const io::Measurements& m, const InterlockInputs& i
   last_a_ = m.a_m_s2;
   have_last_ = true;
   was_active_ = in.drive_active;
-  if (limits_.frozen_cycles > 0) {
+  if (frozen_applies_) {
     // frozen_x_ counts repeats; frozen_cycles identical readings = frozen_cycles - 1 repeats.
     if (frozen_x_ + 1 >= limits_.frozen_cycles) {
       return {TripReason::kSensor, static_cast<double>(frozen_x_ + 1),

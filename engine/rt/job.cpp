@@ -1,5 +1,6 @@
 #include "engine/rt/job.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -36,37 +37,57 @@ double level_db_to_scale(double level_db) {
   return std::pow(10.0, level_db / 20.0);
 }
 
-void SettleParams::validate() const {
+const char* to_string(StopMode m) noexcept {
+  switch (m) {
+    case StopMode::kWithReference:
+      return "with_reference";
+    case StopMode::kDriveCut:
+      return "drive_cut";
+    case StopMode::kNoAcceleration:
+      return "no_acceleration";
+    case StopMode::kNoPosition:
+      return "no_position";
+    case StopMode::kNull:
+      return "null";
+  }
+  return "unknown";
+}
+
+void StopParams::validate() const {
+  gains.validate();
   const struct {
     const char* name;
     double v;
-  } fields[] = {{"kp_v_m", kp_v_m},
-                {"kv_v_m_s", kv_v_m_s},
-                {"ka_v_m_s2", ka_v_m_s2},
-                {"rest_displacement_m", rest_displacement_m},
-                {"rest_velocity_m_s", rest_velocity_m_s},
-                {"rest_hold_s", rest_hold_s},
-                {"centering_timeout_s", centering_timeout_s},
-                {"sensor_null_ramp_s", sensor_null_ramp_s}};
+    bool positive;
+  } fields[] = {{"centering_velocity_m_s", centering_velocity_m_s, true},
+                {"centering_accel_m_s2", centering_accel_m_s2, true},
+                {"centering_jerk_m_s3", centering_jerk_m_s3, true},
+                {"rest_displacement_m", rest_displacement_m, false},
+                {"rest_velocity_m_s", rest_velocity_m_s, false},
+                {"rest_hold_s", rest_hold_s, false},
+                {"centering_timeout_s", centering_timeout_s, false},
+                {"sensor_null_ramp_s", sensor_null_ramp_s, false},
+                {"max_stop_s", max_stop_s, true}};
   for (const auto& f : fields) {
-    if (!std::isfinite(f.v) || f.v < 0.0) {
+    if (!std::isfinite(f.v) || f.v < 0.0 || (f.positive && f.v == 0.0)) {
       std::ostringstream os;
-      os << "settle: " << f.name << " = " << f.v << " must be finite and >= 0";
+      os << "stop: " << f.name << " = " << f.v << " must be finite and "
+         << (f.positive ? "> 0" : ">= 0");
       throw std::invalid_argument(os.str());
     }
   }
 }
 
 void Recording::trim() {
-  for (auto* v : {&t, &aref, &a, &err, &x, &dp, &ysp, &u, &p1, &p2, &load_cell}) {
+  for (auto* v : {&t, &aref, &a, &err, &x, &dp, &ysp, &u, &a_true, &p1, &p2, &load_cell}) {
     if (!v->empty()) v->resize(samples);
     v->shrink_to_fit();
   }
 }
 
 std::size_t Job::max_cycles(double dt_s) const {
-  const double settle_s =
-      limits.abort_fade_s + settle.centering_timeout_s + 2.0 * settle.sensor_null_ramp_s;
+  const double settle_s = std::max(limits.abort_fade_s, stop.max_stop_s) +
+                          stop.centering_timeout_s + 2.0 * stop.sensor_null_ramp_s;
   return setpoints.size() + static_cast<std::size_t>(std::ceil(settle_s / dt_s)) + 2;
 }
 
@@ -117,7 +138,9 @@ void Job::prepare(double dt_s, double end_stop_m) {
     }
   }
   limits.validate(end_stop_m, dt_s);
-  settle.validate();
+  this->end_stop_m = end_stop_m;
+  stop.validate();
+  stop_model.validate();
 
   const std::size_t n = max_cycles(dt_s);
   Recording& r = recording;
@@ -126,9 +149,19 @@ void Job::prepare(double dt_s, double end_stop_m) {
   for (auto* v : {&r.t, &r.a, &r.x, &r.ysp, &r.u}) v->assign(n, 0.0);
   for (auto* v : {&r.aref, &r.err, &r.dp}) ident ? v->clear() : v->assign(n, 0.0);
   for (auto* v : {&r.p1, &r.p2, &r.load_cell}) ident ? v->assign(n, 0.0) : v->clear();
-  for (auto* v :
-       {&r.t, &r.a, &r.x, &r.ysp, &r.u, &r.aref, &r.err, &r.dp, &r.p1, &r.p2, &r.load_cell}) {
+  // a_true is sized here and cleared by the loop when the plant offers no truth.
+  r.a_true.assign(n, 0.0);
+  for (auto* v : {&r.t, &r.a, &r.x, &r.ysp, &r.u, &r.aref, &r.err, &r.dp, &r.a_true, &r.p1, &r.p2,
+                  &r.load_cell}) {
     v->shrink_to_fit();
+  }
+  const std::size_t blocks = (setpoints.size() + kEnvelopeBlock - 1) / kEnvelopeBlock;
+  d_ref_block_min.assign(blocks, 0.0);
+  d_ref_block_max.assign(blocks, 0.0);
+  for (std::size_t i = 0; i < setpoints.size(); ++i) {
+    const std::size_t b = i / kEnvelopeBlock;
+    d_ref_block_min[b] = std::min(d_ref_block_min[b], setpoints[i].d_ref_m);
+    d_ref_block_max[b] = std::max(d_ref_block_max[b], setpoints[i].d_ref_m);
   }
   r.samples = 0;
   status = JobStatus::kPending;
@@ -151,6 +184,23 @@ double Job::envelope(std::size_t n, double dt_s) const noexcept {
     w *= 0.5 * (1.0 - std::cos(std::numbers::pi * t_out / fade_out_s));
   }
   return w;
+}
+
+void Job::reference_excursion(std::size_t n, std::size_t count, double& lo_m,
+                             double& hi_m) const noexcept {
+  lo_m = hi_m = 0.0;
+  if (count == 0 || d_ref_block_min.empty() || n >= setpoints.size()) return;
+  const std::size_t last = std::min(n + count - 1, setpoints.size() - 1);
+  const double k = std::abs(level_scale);
+  for (std::size_t b = n / kEnvelopeBlock; b <= last / kEnvelopeBlock; ++b) {
+    // The fade only falls: its value where the block enters the window bounds the block.
+    const std::size_t first = std::max(n, b * kEnvelopeBlock);
+    const double g =
+        0.5 * (1.0 + std::cos(std::numbers::pi * static_cast<double>(first - n) /
+                              static_cast<double>(count)));
+    lo_m = std::min(lo_m, g * k * d_ref_block_min[b]);
+    hi_m = std::max(hi_m, g * k * d_ref_block_max[b]);
+  }
 }
 
 }  // namespace shakelab::rt

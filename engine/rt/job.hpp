@@ -14,6 +14,8 @@
 #include "engine/io/plant.hpp"
 #include "engine/rt/interlocks.hpp"
 #include "engine/rt/pacing.hpp"
+#include "engine/rt/stop_controller.hpp"
+#include "engine/rt/stop_planner.hpp"
 
 namespace shakelab::rt {
 
@@ -28,35 +30,31 @@ enum class JobStatus : std::uint8_t { kPending, kCompleted, kAborted, kFailed, k
 /// Linear amplitude factor of a level in dB (0 dB = 1, -6 dB ~ 0.501, +6 dB ~ 1.995).
 [[nodiscard]] double level_db_to_scale(double level_db);
 
-/// How the table is brought to rest after a trip or an abort.
-/// Sequence: (1) abort fade: the setpoint is multiplied by 0.5*(1 + cos(pi*t/abort_fade_s))
-/// while the job's controller keeps tracking it (a TVC pulls the table back to centre); for
-/// jobs without a displacement loop (open loop, classical, identification, FL without TVC)
-/// the centering PD below is added to the controller's output from the start of the fade.
-/// The acceleration term is what keeps it stable: the oil column (24 Hz with the whole
-/// moving mass) is nearly undamped at a closed valve, and a pure PD on x and v through the
-/// valve's integrating flow puts its pole pair in the right half plane (Re +7.8 1/s for
-/// kp = 20, kv = 1 on the Table 1 plant); ka = 0.1 V/(m/s^2) moves it to Re -31 1/s and
-/// leaves the centering pole at -4.1 1/s.
-/// (2) centering: the PD alone, u = -kp*x - kv*v - ka*a on measured x, estimated v and
-/// measured a, until the
-/// table is at rest (|x| < rest_displacement_m and |v| < rest_velocity_m_s for rest_hold_s) or
-/// centering_timeout_s. A sensor or io trip trusts neither x nor the estimated velocity: the last
-/// sane command is ramped to 0 V with the same cosine over sensor_null_ramp_s (a critically
-/// lapped valve at null blocks both ports and the table stops where it is; the ramp is long
-/// against the 41 ms oil-column period so as not to ring it) with only the acceleration term
-/// -ka*a added while a is sane (then for a tail as long again with the damping alone), a
-/// last cycle writes exactly 0 V, and the job ends there. A non-finite controller output is
-/// handled as a sensor trip on the valve-command channel.
-struct SettleParams {
-  double kp_v_m = 20.0;    ///< V/m: about 0.22 s time constant with 0.226 (m/s)/V
-  double kv_v_m_s = 1.0;   ///< V/(m/s)
-  double ka_v_m_s2 = 0.1;  ///< V/(m/s^2), damps the oil column
+/// How a stop after a trip or an abort is tracked and ended (issue 12; the planner is
+/// rt::plan_stop, the laws rt::StopGains). Sequence:
+/// (1) stopping: from the state at the trip, the planned jerk-limited deceleration to rest,
+///     and for jobs whose drive carries a reference motion and whose controller is still
+///     trusted, the reference faded out over InterlockLimits::abort_fade_s on top of it;
+/// (2) centering: a planned rest-to-rest move back to x = 0 (peak velocity, acceleration and
+///     jerk below), then held until at rest (|x| < rest_displacement_m and x moving less than
+///     rest_velocity_m_s over rest_hold_s) or until centering_timeout_s after (2) began;
+/// (3) when the displacement cannot be trusted (a failed x sensor) there is no centering:
+///     after the stop the valve command is ramped to null over sensor_null_ramp_s (a
+///     critically lapped valve at null blocks both ports: the table is held where it is), and
+///     a last cycle writes exactly 0 V.
+struct StopParams {
+  StopGains gains;
+  double centering_velocity_m_s = 0.1;
+  double centering_accel_m_s2 = 0.5;
+  double centering_jerk_m_s3 = 50.0;
   double rest_displacement_m = 2e-3;
   double rest_velocity_m_s = 5e-3;
   double rest_hold_s = 0.1;
   double centering_timeout_s = 5.0;
   double sensor_null_ramp_s = 0.1;
+  /// Longest stop phase the recording is sized for; a longer plan (|v| of metres per second)
+  /// is cut there and centering starts.
+  double max_stop_s = 2.0;
   void validate() const;  ///< throws std::invalid_argument on non-finite or negative values
 };
 
@@ -74,6 +72,9 @@ struct Recording {
   std::vector<double> dp;
   std::vector<double> ysp;  ///< m, measured spool position
   std::vector<double> u;    ///< V, servovalve command written (clamped to the valve limit)
+  /// m/s^2, the simulator's true table acceleration at the sample (io::SimulationTruth); empty
+  /// when the plant offers none (hardware). Never seen by a controller.
+  std::vector<double> a_true;
   // aref, err and dp are kept for runs only (empty for identifications, which have no
   // reference); the telemetry carries them either way.
   // Identification records only (empty for runs): what the post-processing needs besides u.
@@ -85,13 +86,29 @@ struct Recording {
   void trim();  ///< shrinks every signal to `samples`. Not RT-safe.
 };
 
-/// Why and when a job was stopped.
+/// What a stop may trust after its trip (decided in the trip's cycle).
+enum class StopMode : std::uint8_t {
+  kWithReference,   ///< controller kept: the reference fades while the stop acts through it
+  kDriveCut,        ///< drive and controller dropped; x, v, a trusted (valve law)
+  kNoAcceleration,  ///< a failed: pressures stand in for it (a = Aw (P1 - P2) / M)
+  kNoPosition,      ///< x failed: velocity from a alone, no position loop, then null
+  kNull,            ///< nothing left to close a loop on (x and a lost, the I/O link lost):
+                    ///< the last command ramped to null
+};
+[[nodiscard]] const char* to_string(StopMode m) noexcept;
+
+/// Why and when a job was stopped, and how.
 struct AbortInfo {
   Trip trip;                  ///< reason (kOperator for an abort command) and numbers
   double t_s = 0.0;           ///< plant time of the trip
   std::size_t at_sample = 0;  ///< setpoint index at the trip
   bool settled = false;       ///< the table came to rest before centering_timeout_s
   double settled_t_s = 0.0;   ///< plant time at which the settle phase ended
+  StopMode mode = StopMode::kDriveCut;
+  StopActuation actuation = StopActuation::kValve;
+  StopFit fit = StopFit::kPreferred;  ///< how the plan fitted the stroke (above_limit(): it says so)
+  double planned_decel_m_s2 = 0.0;    ///< peak |a| of the planned stop
+  double planned_duration_s = 0.0;
 };
 
 struct Job {
@@ -103,19 +120,30 @@ struct Job {
   double level_scale = 1.0;  ///< multiplies the whole setpoint (see level_db_to_scale)
   double fade_in_s = 0.0;    ///< cosine taper 0.5*(1 - cos(pi*t/fade_in_s)) at the start
   double fade_out_s = 0.0;   ///< mirror taper ending at 0 on the last setpoint
-  /// True when the controller closes a displacement loop (FL+TVC): the abort fade then
-  /// relies on it; otherwise the centering PD acts from the start of the fade.
-  bool has_tvc = false;
+  /// The setpoints' d_ref and v_ref describe the motion the drive produces (FL jobs; classical
+  /// jobs, whose drive plays a_ref): a stop then fades that reference while it stops the drift
+  /// around it. False (open loop, identification): a stop cuts the drive.
+  bool has_reference_motion = false;
+  /// kForceRate: the controller is FL, and a stop acts through the setpoint's dp_des.
+  StopActuation stop_actuation = StopActuation::kValve;
+  StopModel stop_model;
   double piston_area_m2 = 5.9e-3;  ///< Aw for the recorded dp signal
   InterlockLimits limits;
-  SettleParams settle;
-  double velocity_crossover_hz = 2.0;  ///< the loop's own velocity estimator
+  StopParams stop;
+  double end_stop_m = 0.1502;  ///< +/- v0/Aw, set by prepare(): a stop's hard bound
+  /// Crossover of the cycle's one velocity estimate (shared by controller, interlocks, stop).
+  double velocity_crossover_hz = 2.0;
   std::optional<Pacing> pacing;        ///< per-job override of the loop's pacing
   /// Runs on the loop thread before the first cycle and outside the timed cycles (e.g. reset
   /// and reseed a SimulatedPlant). May be non-RT; must not throw.
   std::function<void(io::Plant&)> on_start;
 
   Recording recording;
+  /// min and max of d_ref over blocks of kEnvelopeBlock setpoints (prepare()): what a faded
+  /// reference can still add to the table's excursion during a stop.
+  static constexpr std::size_t kEnvelopeBlock = 256;
+  std::vector<double> d_ref_block_min;
+  std::vector<double> d_ref_block_max;
 
   // Written by the loop.
   JobStatus status = JobStatus::kPending;
@@ -124,13 +152,19 @@ struct Job {
   std::size_t cycles_executed = 0;   ///< all cycles, settle phases included
 
   /// Validates the job and allocates the recording for setpoints.size() cycles plus the
-  /// longest settle path. Throws std::invalid_argument naming the offending values. Not
+  /// longest stop path. Throws std::invalid_argument naming the offending values. Not
   /// RT-safe: call before handing the job over.
   void prepare(double dt_s, double end_stop_m);
-  /// Upper bound of the cycles this job can take (tracking + abort fade + centering).
+  /// Upper bound of the cycles this job can take (tracking + stop + centering + null ramp).
   [[nodiscard]] std::size_t max_cycles(double dt_s) const;
   /// Scale x fade envelope at setpoint index n (0 outside the sequence). RT-safe.
   [[nodiscard]] double envelope(std::size_t n, double dt_s) const noexcept;
+  /// Range of the reference's displacement faded from setpoint n over `count` cycles,
+  /// g(k) level_scale d_ref(n + k) with g the abort fade's cosine (0 included: it ends at 0),
+  /// bounded from the block envelopes: a little wider than exact, and at most ~20 blocks of
+  /// work for a 0.5 s fade. RT-safe.
+  void reference_excursion(std::size_t n, std::size_t count, double& lo_m,
+                           double& hi_m) const noexcept;
 };
 
 }  // namespace shakelab::rt

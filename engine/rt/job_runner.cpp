@@ -1,8 +1,12 @@
 #include "engine/rt/job_runner.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
+
+#include "engine/rt/stop_planner.hpp"
 
 namespace shakelab::rt {
 
@@ -12,8 +16,8 @@ const char* to_string(CyclePhase p) noexcept {
       return "idle";
     case CyclePhase::kTracking:
       return "tracking";
-    case CyclePhase::kAbortFade:
-      return "abort_fade";
+    case CyclePhase::kStopping:
+      return "stopping";
     case CyclePhase::kCentering:
       return "centering";
     case CyclePhase::kSensorNull:
@@ -38,8 +42,6 @@ const char* to_string(LoopEventType t) noexcept {
       return "fault_cleared";
     case LoopEventType::kResetRefused:
       return "reset_refused";
-    case LoopEventType::kGainsApplied:
-      return "gains_applied";
   }
   return "unknown";
 }
@@ -65,37 +67,67 @@ std::size_t cycles_of(double seconds, double dt_s) noexcept {
   return n < 1.0 ? 1 : static_cast<std::size_t>(n);
 }
 
+bool same_bits(double a, double b) noexcept {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
+
+// What a stop may trust after `t` (see StopMode). A failed transducer is not a reason to
+// distrust the others, but the FL controller reads x, v, P1 and P2: after any sensor or
+// pressure trip it is dropped and the stop runs on the valve law with what is left.
+StopMode mode_for(const Trip& t, const Job& j, const io::Measurements& m) noexcept {
+  if (t.reason == TripReason::kSensor) {
+    switch (t.channel) {
+      case SensorChannel::kDisplacement:
+        return std::isfinite(m.a_m_s2) ? StopMode::kNoPosition : StopMode::kNull;
+      case SensorChannel::kAcceleration:
+        return std::isfinite(m.x_m) ? StopMode::kNoAcceleration : StopMode::kNull;
+      default:
+        return StopMode::kDriveCut;  // spool, pressures, load cell, a non-finite command
+    }
+  }
+  if (t.reason == TripReason::kPressure) return StopMode::kDriveCut;  // maybe a transducer
+  // A failed I/O link hands out only fresh readings from now on, NaN otherwise: nothing to
+  // close a loop on, the last sane command goes to null.
+  if (t.reason == TripReason::kIo) return StopMode::kNull;
+  return j.has_reference_motion ? StopMode::kWithReference : StopMode::kDriveCut;
+}
+
 }  // namespace
 
-JobRunner::JobRunner(std::size_t max_rms_window_samples) : checker_(max_rms_window_samples) {}
+JobRunner::JobRunner(std::size_t max_rms_window_samples)
+    : checker_(max_rms_window_samples), velocity_(1e-4, 2.0) {}
 
-bool JobRunner::begin(Job& job, double dt_s) noexcept {
+bool JobRunner::begin(Job& job, const io::Plant& plant) noexcept {
   job_ = nullptr;
   phase_ = CyclePhase::kIdle;
+  const double dt = plant.dt_s();
+  truth_ = dynamic_cast<const io::SimulationTruth*>(&plant);
+  // A noise-free simulation repeats readings legitimately; hardware and noisy ones never do.
+  const bool frozen_applies = truth_ == nullptr || truth_->sensor_noise_enabled();
+  const double fc = job.velocity_crossover_hz;
   const bool prepared = job.controller && !job.setpoints.empty() &&
                         job.recording.t.size() >= job.setpoints.size() + 2 &&
-                        job.status == JobStatus::kPending;
-  if (!prepared || !checker_.arm(job.limits, dt_s)) {
+                        job.status == JobStatus::kPending && fc > 0.0 && fc * dt < 0.05;
+  if (!prepared || !checker_.arm(job.limits, dt, frozen_applies)) {
     job.status = JobStatus::kFailed;
     return false;
   }
+  if (truth_ == nullptr) job.recording.a_true.clear();  // keeps its capacity: no free here
   job_ = &job;
-  dt_s_ = dt_s;
+  idle_ready_ = false;
+  dt_s_ = dt;
   job.controller->reset();
-  velocity_.set_crossover_hz(job.velocity_crossover_hz);
-  velocity_.reset();
+  velocity_ = control::ComplementaryVelocityFilter(dt, fc);  // as the controller's own was
   abort_requested_ = false;
-  fade_cycles_ = cycles_of(job.limits.abort_fade_s, dt_s);
-  null_cycles_ = cycles_of(job.settle.sensor_null_ramp_s, dt_s);
+  fade_cycles_ = cycles_of(job.limits.abort_fade_s, dt);
+  null_cycles_ = cycles_of(job.stop.sensor_null_ramp_s, dt);
   phase_cycles_ = rest_cycles_ = 0;
   last_u_ = 0.0;
+  anchor_x_ = anchor_v_ = anchor_dv_ = anchor_dx_ = last_x_ = 0.0;
+  primed_ = false;
   have_last_dpress_ = false;
   phase_ = CyclePhase::kTracking;
   return true;
-}
-
-void JobRunner::set_tvc_gains(double kd, double kv, double ka) noexcept {
-  if (job_ != nullptr) job_->controller->set_tvc_gains(kd, kv, ka);
 }
 
 double JobRunner::progress() const noexcept {
@@ -103,34 +135,279 @@ double JobRunner::progress() const noexcept {
   return static_cast<double>(job_->samples_executed) / static_cast<double>(job_->setpoints.size());
 }
 
-double JobRunner::centering_pd(const io::Measurements& m, double v,
-                               const SettleParams& s) const noexcept {
-  // Eq-24-like three-term law on measured signals; a non-finite a drops its term only.
-  const double a_term = std::isfinite(m.a_m_s2) ? s.ka_v_m_s2 * m.a_m_s2 : 0.0;
-  const double u = -s.kp_v_m * m.x_m - s.kv_v_m_s * v - a_term;
-  return std::isfinite(u) ? u : 0.0;
-}
-
-void JobRunner::enter_abort(const Trip& trip, const io::Measurements& m) noexcept {
-  Job& j = *job_;
-  j.abort.trip = trip;
-  j.abort.t_s = m.t_s;
-  j.abort.at_sample = j.samples_executed;
-  phase_cycles_ = 0;
-  rest_cycles_ = 0;
-  if (trip.reason == TripReason::kSensor || trip.reason == TripReason::kIo) {
-    // No measurement can be trusted (a failed sensor, or a failed link whose plant hands out
-    // only fresh readings from now on, NaN otherwise): ramp the last sane command to null.
-    null_from_v_ = last_u_;
-    phase_ = CyclePhase::kSensorNull;
-  } else {
-    fade_index_ = j.samples_executed;
-    phase_ = CyclePhase::kAbortFade;
+JobRunner::Sense JobRunner::sense(const io::Plant& plant) noexcept {
+  Sense s;
+  s.m = plant.read();
+  s.failed = InterlockChecker::non_finite(s.m);
+  // Before a trip, a failure seen now is this cycle's trip: its stop mode decides already
+  // what the estimate may use. After it, the stop's mode does.
+  const StopMode mode = phase_ == CyclePhase::kTracking || job_ == nullptr
+                            ? (s.failed.tripped() && job_ != nullptr
+                                   ? mode_for(s.failed, *job_, s.m)
+                                   : StopMode::kWithReference)
+                            : job_->abort.mode;
+  const io::Measurements& m = s.m;
+  const bool x_ok = std::isfinite(m.x_m) && mode != StopMode::kNoPosition && mode != StopMode::kNull;
+  const bool a_ok =
+      std::isfinite(m.a_m_s2) && mode != StopMode::kNoAcceleration && mode != StopMode::kNull;
+  // Without the accelerometer the chamber pressures stand in for it (rigid table, a = F/M).
+  const double mass = job_ != nullptr ? job_->stop_model.moving_mass_kg : 5080.0;
+  const double area = job_ != nullptr ? job_->stop_model.piston_area_m2 : 5.9e-3;
+  const double dpress = m.p1_pa - m.p2_pa;
+  const bool substitute = !a_ok && std::isfinite(dpress) && mode != StopMode::kNull;
+  const double a = a_ok ? m.a_m_s2 : (substitute ? area * dpress / mass : 0.0);
+  if (!primed_ && x_ok) {
+    // A job starts the estimate at rest where the table is. Within the rest tolerance of
+    // centre (every simulated job after a reset, noise included) it starts at 0, as the FL
+    // controller's own filter always did, so that its figures stay what they were.
+    if (job_ != nullptr && std::abs(m.x_m) > job_->stop.rest_displacement_m) {
+      velocity_.reset(m.x_m);
+    }
+    primed_ = true;
   }
+  const double v = x_ok ? velocity_.update(m.x_m, a) : velocity_.predict(a);
+  // Anchor for a frozen x: reset whenever x changes, else integrate a alone from there.
+  if (!same_bits(m.x_m, last_x_)) {
+    anchor_x_ = m.x_m;
+    anchor_v_ = v;
+    anchor_dv_ = anchor_dx_ = 0.0;
+  } else if (a_ok) {
+    anchor_dv_ += a * dt_s_;
+    anchor_dx_ += (anchor_v_ + anchor_dv_) * dt_s_;
+  }
+  last_x_ = m.x_m;
+  s.fb = StopFeedback{x_ok ? m.x_m : velocity_.position_m(), v, a, x_ok, a_ok || substitute};
+  return s;
 }
 
-void JobRunner::record_and_publish(const io::Measurements& m, double aref, double u,
+double JobRunner::track(const Sense& s, int overrun_streak, CycleReport& report,
+                        double& aref) noexcept {
+  Job& j = *job_;
+  const std::size_t n = j.samples_executed;
+  const control::Setpoint sp = scaled(j.setpoints[n], j.envelope(n, dt_s_));
+  aref = sp.a_ref_m_s2;
+  const double u_ctrl = j.controller->update(s.m, s.fb.v_m_s, sp);
+  InterlockInputs in{s.fb.v_m_s, aref, u_ctrl, drive_active(sp), true, overrun_streak};
+  if (j.has_reference_motion) {
+    // The braking curve of a stop as it would be planned now: the drift stopped, plus what
+    // the fading reference still moves the table (see begin_stop).
+    const double end = braking_stop_position_m(j.limits, s.m.x_m - sp.d_ref_m,
+                                               s.fb.v_m_s - sp.v_ref_m_s);
+    double lo = 0.0, hi = 0.0;
+    j.reference_excursion(n, fade_cycles_, lo, hi);
+    in.stop_range_given = true;
+    in.stop_lo_m = std::min(s.m.x_m, end + lo);
+    in.stop_hi_m = std::max(s.m.x_m, end + hi);
+  }
+  Trip trip = s.failed.tripped() ? s.failed : checker_.check(s.m, in);
+  // A controller answering NaN is treated as a failed signal, like a NaN sensor.
+  if (!trip.tripped() && !std::isfinite(u_ctrl)) {
+    trip = {TripReason::kSensor, u_ctrl, 0.0, SensorChannel::kValveCmd};
+  }
+  if (!trip.tripped() && abort_requested_) trip = {TripReason::kOperator, 0.0, 0.0, {}};
+  ++j.samples_executed;
+  if (!trip.tripped()) {
+    if (j.samples_executed == j.setpoints.size()) {
+      j.status = JobStatus::kCompleted;
+      phase_ = CyclePhase::kDone;
+    }
+    return u_ctrl;
+  }
+  report.tripped_now = true;
+  Sense now = s;
+  begin_stop(trip, now, sp);
+  if (phase_ == CyclePhase::kSensorNull) return null_valve(now);
+  if (j.abort.mode == StopMode::kWithReference) {
+    // The stop's first cycle (t = 0, fade gain 1) is the command already computed: the plan
+    // starts from the state measured now, so its targets equal this cycle's setpoint, and
+    // calling the controller twice on one sample would step its internal state twice.
+    phase_cycles_ = 1;
+    return u_ctrl;
+  }
+  aref = 0.0;  // the drive is cut
+  return stop(now, aref);
+}
+
+void JobRunner::begin_stop(const Trip& trip, Sense& s, const control::Setpoint& sp) noexcept {
+  Job& j = *job_;
+  AbortInfo& info = j.abort;
+  info.trip = trip;
+  info.t_s = s.m.t_s;
+  info.at_sample = j.samples_executed - 1;
+  info.mode = mode_for(trip, j, s.m);
+  info.actuation =
+      info.mode == StopMode::kWithReference ? j.stop_actuation : StopActuation::kValve;
+  phase_cycles_ = rest_cycles_ = 0;
+  fade_index_ = info.at_sample;
+  if (info.mode == StopMode::kNull) {
+    null_from_v_ = last_u_;  // nothing to close a loop on: the last sane command to null
+    phase_ = CyclePhase::kSensorNull;
+    return;
+  }
+  if (trip.reason == TripReason::kSensor && trip.channel == SensorChannel::kDisplacement &&
+      trip.limit > 0.0) {
+    // Frozen x: the estimate has been pulled towards rest by the stale readings; restart it
+    // from where the readings stopped changing, carried on by the accelerometer alone.
+    velocity_.reset(anchor_x_ + anchor_dx_, anchor_v_ + anchor_dv_, s.fb.a_m_s2);
+    s.fb.v_m_s = anchor_v_ + anchor_dv_;
+    s.fb.x_m = anchor_x_ + anchor_dx_;
+  }
+  const double stroke = j.limits.stroke_limit_m;
+  const double safe = j.end_stop_m - j.limits.stop_margin_m;
+  StrokeBounds preferred{-stroke, stroke}, hard{-safe, safe};
+  // The plan starts from the position and velocity, at zero acceleration: the acceleration
+  // of the instant (a vibration, the oil column ringing after a drive is cut, a tracking
+  // error) changes within the spool's lag, so it is the stop loop's to remove, not a state
+  // for a jerk-limited plan to ramp down from.
+  double x0 = s.fb.x_m, v0 = s.fb.v_m_s;
+  since_trip_ = 0;
+  drift_x_ = drift_v_ = 0.0;
+  if (info.mode != StopMode::kWithReference && s.fb.a_trusted) {
+    // A cut drive leaves the spool open for about its time constant: the table carries on
+    // accelerating that long before the stop can act, so plan from one spool lag ahead.
+    const double tau = j.stop_model.spool_time_constant_s;
+    x0 += (v0 + 0.5 * s.fb.a_m_s2 * tau) * tau;
+    v0 += s.fb.a_m_s2 * tau;
+  }
+  if (info.mode == StopMode::kWithReference) {
+    // Plan the drift around the reference, which fades on its own, and keep room for what
+    // the fading reference still moves.
+    x0 -= sp.d_ref_m;
+    v0 -= sp.v_ref_m_s;
+    drift_x_ = x0;
+    drift_v_ = v0;
+    double lo = 0.0, hi = 0.0;
+    j.reference_excursion(info.at_sample, fade_cycles_, lo, hi);
+    preferred = {preferred.lo_m - lo, preferred.hi_m - hi};
+    hard = {hard.lo_m - lo, hard.hi_m - hi};
+  }
+  const bool position_known = info.mode != StopMode::kNoPosition;
+  plan_ = plan_stop(x0, v0, 0.0, j.limits.stop_limits(), preferred, hard, position_known);
+  info.fit = plan_.fit;
+  info.planned_decel_m_s2 = plan_.peak_decel_m_s2;
+  info.planned_duration_s = plan_.profile.duration_s();
+  double stop_s = plan_.profile.duration_s();
+  if (info.mode == StopMode::kWithReference) stop_s = std::max(stop_s, j.limits.abort_fade_s);
+  stop_cycles_ = cycles_of(std::min(stop_s, j.stop.max_stop_s), dt_s_);
+  phase_ = CyclePhase::kStopping;
+}
+
+double JobRunner::stop_command(const Sense& s, const MotionPoint& ff,
+                               const control::Setpoint& ref) noexcept {
+  const Job& j = *job_;
+  const MotionPoint target{ref.d_ref_m + ff.x_m, ref.v_ref_m_s + ff.v_m_s,
+                           ref.a_ref_m_s2 + ff.a_m_s2, ff.j_m_s3};
+  const StopGains& g = j.stop.gains;
+  const double u_valve = stop_valve_command_v(g, j.stop_model, ff, target, s.fb);
+  if (j.abort.mode != StopMode::kWithReference) return u_valve;
+  // Through the job's own controller: its references become the whole target, so that its
+  // own loops (a TVC) pull the same way as the stop's, less the drift it had at the trip,
+  // released over the fade (no step in what its loops see).
+  const double hold = taper_down(since_trip_, fade_cycles_);
+  control::Setpoint sp = ref;
+  sp.d_ref_m = target.x_m - hold * drift_x_;
+  sp.v_ref_m_s = target.v_m_s - hold * drift_v_;
+  sp.a_ref_m_s2 = target.a_m_s2;
+  if (j.abort.actuation == StopActuation::kForceRate) {
+    sp.dp_des_n_s += stop_force_rate_n_s(g, j.stop_model, ff, target, s.fb);
+    const double u = j.controller->update(s.m, s.fb.v_m_s, sp);
+    return std::isfinite(u) ? u : u_valve;
+  }
+  const double u = j.controller->update(s.m, s.fb.v_m_s, sp) + u_valve;
+  return std::isfinite(u) ? u : u_valve;
+}
+
+double JobRunner::stop(const Sense& s, double& aref) noexcept {
+  Job& j = *job_;
+  const std::size_t k = phase_cycles_;
+  const MotionPoint p = plan_.profile.at(static_cast<double>(k) * dt_s_);
+  control::Setpoint ref{};
+  if (j.abort.mode == StopMode::kWithReference) {
+    const std::size_t idx = fade_index_ + k;
+    if (idx < j.setpoints.size()) {
+      ref = scaled(j.setpoints[idx], j.envelope(idx, dt_s_) * taper_down(k, fade_cycles_));
+    }
+  }
+  aref = ref.a_ref_m_s2;
+  const double u = stop_command(s, p, ref);
+  if (++phase_cycles_ >= stop_cycles_) {
+    if (j.abort.mode == StopMode::kNoPosition) {
+      // Nowhere to centre to: hold the valve towards null, the table stays where it stopped.
+      null_from_v_ = u;
+      phase_ = CyclePhase::kSensorNull;
+      phase_cycles_ = 0;
+    } else {
+      start_centering(s);
+    }
+  }
+  return u;
+}
+
+void JobRunner::start_centering(const Sense& s) noexcept {
+  // From where the table is and how it still moves (a fading reference may have left it in
+  // motion): come to rest, then move back to centre.
+  const StopParams& p = job_->stop;
+  centering_ = plan_return(s.fb.x_m, s.fb.v_m_s, 0.0, p.centering_velocity_m_s,
+                           p.centering_accel_m_s2, p.centering_jerk_m_s3);
+  phase_ = CyclePhase::kCentering;
+  phase_cycles_ = rest_cycles_ = 0;
+}
+
+bool JobRunner::at_rest(const Sense& s) noexcept {
+  // By displacement alone: |x| small and x moving less than rest_velocity over the window
+  // (an accelerometer bias would leave the velocity estimate a few mm/s off rest).
+  const StopParams& p = job_->stop;
+  const double x = s.fb.x_m;
+  if (std::abs(x) >= p.rest_displacement_m) {
+    rest_cycles_ = 0;
+    return false;
+  }
+  if (rest_cycles_ == 0) rest_x_lo_ = rest_x_hi_ = x;
+  rest_x_lo_ = std::min(rest_x_lo_, x);
+  rest_x_hi_ = std::max(rest_x_hi_, x);
+  if (rest_x_hi_ - rest_x_lo_ > p.rest_velocity_m_s * p.rest_hold_s) {
+    rest_cycles_ = 0;
+    return false;
+  }
+  ++rest_cycles_;
+  return static_cast<double>(rest_cycles_) * dt_s_ >= p.rest_hold_s - 1e-12;
+}
+
+double JobRunner::centre(const Sense& s, double& aref) noexcept {
+  Job& j = *job_;
+  const double t = static_cast<double>(phase_cycles_) * dt_s_;
+  aref = 0.0;
+  const double u = stop_command(s, centering_.at(t), control::Setpoint{});
+  ++phase_cycles_;
+  if (t >= centering_.duration_s() && at_rest(s)) {
+    j.abort.settled = true;
+    phase_ = CyclePhase::kDone;
+  } else if (t >= j.stop.centering_timeout_s) {
+    phase_ = CyclePhase::kDone;
+  }
+  return u;
+}
+
+double JobRunner::null_valve(const Sense& s) noexcept {
+  Job& j = *job_;
+  const std::size_t k = phase_cycles_;
+  // The command is ramped out while the acceleration (or its pressure substitute), if any
+  // is left, damps the oil column; then a tail as long again of damping alone, then 0 V.
+  const bool damp = s.fb.a_trusted && j.abort.mode != StopMode::kNull;
+  double u = null_from_v_ * taper_down(k, null_cycles_) -
+             (damp ? j.stop.gains.valve_ka_v_m_s2 * s.fb.a_m_s2 : 0.0);
+  const std::size_t total = damp ? 2 * null_cycles_ : null_cycles_;
+  if (k >= total) u = 0.0;
+  if (++phase_cycles_ > total) {
+    j.abort.settled = true;  // the valve is at null: the table is hydraulically locked
+    phase_ = CyclePhase::kDone;
+  }
+  return u;
+}
+
+void JobRunner::record_and_publish(const Sense& s, double aref, double u,
                                    const TelemetryOut& out) noexcept {
+  const io::Measurements& m = s.m;
   // Pressure-force derivative from the measured chamber pressures, backward difference.
   const double dpress = m.p1_pa - m.p2_pa;
   const double area = job_ != nullptr ? job_->piston_area_m2 : 0.0;
@@ -147,6 +424,7 @@ void JobRunner::record_and_publish(const io::Measurements& m, double aref, doubl
       r.x[i] = m.x_m;
       r.ysp[i] = m.spool_m;
       r.u[i] = u;
+      if (i < r.a_true.size()) r.a_true[i] = truth_->true_table_accel_m_s2();
       if (i < r.aref.size()) {  // runs only
         r.aref[i] = aref;
         r.err[i] = err;
@@ -161,10 +439,10 @@ void JobRunner::record_and_publish(const io::Measurements& m, double aref, doubl
     }
   }
   if (out.ring != nullptr) {
-    const TelemetrySample s{
+    const TelemetrySample t{
         job_ != nullptr ? job_->id : 0, m.t_s, aref, m.a_m_s2, err, m.x_m, dp_n_s_, m.spool_m, u,
         checker_.rms_error_m_s2(),      phase_};
-    if (!out.ring->try_push(s) && out.dropped != nullptr) {
+    if (!out.ring->try_push(t) && out.dropped != nullptr) {
       out.dropped->fetch_add(1, std::memory_order_relaxed);
     }
   }
@@ -178,113 +456,39 @@ CycleReport JobRunner::step(io::Plant& plant, int overrun_streak,
     return report;
   }
   Job& j = *job_;
-  const std::size_t total = j.setpoints.size();
-  const io::Measurements m = plant.read();
-  v_m_s_ = velocity_.update(m.x_m, m.a_m_s2, dt_s_);
-
+  const Sense s = sense(plant);
+  if (phase_ != CyclePhase::kTracking) ++since_trip_;
   double aref = 0.0;
   double u = 0.0;
   switch (phase_) {
-    case CyclePhase::kTracking: {
-      const std::size_t n = j.samples_executed;
-      const control::Setpoint sp = scaled(j.setpoints[n], j.envelope(n, dt_s_));
-      aref = sp.a_ref_m_s2;
-      const double u_ctrl = j.controller->update(m, sp);
-      Trip trip = checker_.check(m, {v_m_s_, aref, u_ctrl, drive_active(sp), true, overrun_streak});
-      // A controller answering NaN is treated as a failed signal, like a NaN sensor.
-      if (!trip.tripped() && !std::isfinite(u_ctrl)) {
-        trip = {TripReason::kSensor, u_ctrl, 0.0, SensorChannel::kValveCmd};
-      }
-      if (!trip.tripped() && abort_requested_) trip = {TripReason::kOperator, 0.0, 0.0, {}};
-      if (trip.tripped()) {
-        enter_abort(trip, m);  // at_sample = n, the fade continues from n + 1
-        ++j.samples_executed;
-        report.tripped_now = true;
-        if (phase_ == CyclePhase::kSensorNull) {
-          u = null_from_v_;  // first step of the ramp, gain 1
-          ++phase_cycles_;
-        } else {
-          // First cycle of the fade (gain 1): reuse this cycle's command rather than calling
-          // the controller twice on one sample.
-          u = j.has_tvc ? u_ctrl : u_ctrl + centering_pd(m, v_m_s_, j.settle);
-          ++fade_index_;
-          ++phase_cycles_;
-        }
-      } else {
-        u = u_ctrl;
-        if (++j.samples_executed == total) {
-          j.status = JobStatus::kCompleted;
-          phase_ = CyclePhase::kDone;
-        }
-      }
+    case CyclePhase::kTracking:
+      u = track(s, overrun_streak, report, aref);
       break;
-    }
-    case CyclePhase::kAbortFade: {
-      const double g = taper_down(phase_cycles_, fade_cycles_);
-      const control::Setpoint sp =
-          fade_index_ < total ? scaled(j.setpoints[fade_index_], j.envelope(fade_index_, dt_s_) * g)
-                              : control::Setpoint{};
-      aref = sp.a_ref_m_s2;
-      const double u_ctrl = j.controller->update(m, sp);
-      const double pd = centering_pd(m, v_m_s_, j.settle);
-      u = j.has_tvc ? u_ctrl : u_ctrl + pd;
-      if (!std::isfinite(u)) u = pd;
-      ++fade_index_;
-      if (++phase_cycles_ >= fade_cycles_) {
-        phase_ = CyclePhase::kCentering;
-        phase_cycles_ = 0;
-      }
+    case CyclePhase::kStopping:
+      u = stop(s, aref);
       break;
-    }
-    case CyclePhase::kCentering: {
-      u = centering_pd(m, v_m_s_, j.settle);
-      const bool at_rest = std::abs(m.x_m) < j.settle.rest_displacement_m &&
-                           std::abs(v_m_s_) < j.settle.rest_velocity_m_s;
-      rest_cycles_ = at_rest ? rest_cycles_ + 1 : 0;
-      ++phase_cycles_;
-      if (static_cast<double>(rest_cycles_) * dt_s_ >= j.settle.rest_hold_s - 1e-12) {
-        j.abort.settled = true;
-        phase_ = CyclePhase::kDone;
-      } else if (static_cast<double>(phase_cycles_) * dt_s_ >= j.settle.centering_timeout_s) {
-        phase_ = CyclePhase::kDone;
-      }
+    case CyclePhase::kCentering:
+      u = centre(s, aref);
       break;
-    }
-    case CyclePhase::kSensorNull: {
-      // k = 1..n: the last command is ramped out, and while the accelerometer is still sane
-      // its term of the centering law damps the oil column (nearly undamped at a closed
-      // valve); no displacement term, since x may be the failed signal.
-      const bool a_sane =
-          j.abort.trip.channel != SensorChannel::kAcceleration && std::isfinite(m.a_m_s2);
-      // After the ramp, a tail as long again of damping alone lets the ringing die out.
-      u = null_from_v_ * taper_down(phase_cycles_, null_cycles_) -
-          (a_sane ? j.settle.ka_v_m_s2 * m.a_m_s2 : 0.0);
-      const std::size_t null_total = a_sane ? 2 * null_cycles_ : null_cycles_;
-      if (phase_cycles_ >= null_total) u = 0.0;
-      if (++phase_cycles_ > null_total) {
-        // The valve is at null: the table is hydraulically locked where it is.
-        j.abort.settled = true;
-        phase_ = CyclePhase::kDone;
-      }
+    case CyclePhase::kSensorNull:
+      u = null_valve(s);
       break;
-    }
     case CyclePhase::kIdle:
     case CyclePhase::kDone:
       break;
   }
-
   const double lim = j.limits.valve_limit_v;
   u = std::isfinite(u) ? std::clamp(u, -lim, lim) : 0.0;
   plant.write(u);
   last_u_ = u;
-  record_and_publish(m, aref, u, out);
+  record_and_publish(s, aref, u, out);
   plant.advance();
   ++j.cycles_executed;
 
   if (phase_ == CyclePhase::kDone) {
     if (j.status != JobStatus::kCompleted) {
       j.status = JobStatus::kAborted;
-      j.abort.settled_t_s = m.t_s + dt_s_;
+      j.abort.settled_t_s = s.m.t_s + dt_s_;
     }
     report.finished = true;
   }
@@ -292,17 +496,33 @@ CycleReport JobRunner::step(io::Plant& plant, int overrun_streak,
   return report;
 }
 
-void JobRunner::idle_step(io::Plant& plant, const SettleParams& settle, bool hold,
+void JobRunner::idle_step(io::Plant& plant, const IdleHold& idle, bool hold,
                           const TelemetryOut& out) noexcept {
+  if (!idle_ready_) {
+    // First idle cycle after a job: the estimate restarts at the table's present position.
+    idle_ready_ = true;
+    phase_ = CyclePhase::kIdle;
+    dt_s_ = plant.dt_s();
+    const double fc = idle.velocity_crossover_hz;
+    if (fc > 0.0 && fc * dt_s_ < 0.05) velocity_ = control::ComplementaryVelocityFilter(dt_s_, fc);
+    const io::Measurements m0 = plant.read();
+    velocity_.reset(std::isfinite(m0.x_m) ? m0.x_m : 0.0);
+    have_last_dpress_ = false;
+  }
   const io::Measurements m = plant.read();
-  dt_s_ = plant.dt_s();
-  v_m_s_ = velocity_.update(m.x_m, m.a_m_s2, dt_s_);
-  double u = hold ? centering_pd(m, v_m_s_, settle) : 0.0;
-  const double lim = 10.0;  // the plant saturates too; a PD hold never comes near it
-  u = std::clamp(u, -lim, lim);
+  const bool x_ok = std::isfinite(m.x_m), a_ok = std::isfinite(m.a_m_s2);
+  const double a = a_ok ? m.a_m_s2 : 0.0;
+  const double v = x_ok ? velocity_.update(m.x_m, a) : velocity_.predict(a);
+  double u = 0.0;
+  if (hold && x_ok) {
+    u = stop_valve_command_v(idle.gains, idle.model, MotionPoint{}, MotionPoint{},
+                             StopFeedback{m.x_m, v, a, true, a_ok});
+  }
+  u = std::clamp(u, -idle.valve_limit_v, idle.valve_limit_v);
   plant.write(u);
-  phase_ = CyclePhase::kIdle;
-  record_and_publish(m, 0.0, u, out);
+  Sense s;
+  s.m = m;
+  record_and_publish(s, 0.0, u, out);
   plant.advance();
 }
 

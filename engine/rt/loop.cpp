@@ -35,6 +35,32 @@ bool pacing_allowed(const io::Plant& plant, Pacing p) noexcept {
   return p != Pacing::kFast || plant.supports_fast_pacing();
 }
 
+// The one place a cycle is timed, for the loop thread and run_blocking alike: waits for the
+// deadline when paced, runs `body(overrun_streak)`, and records compute time, lateness and
+// overrun.
+template <typename Body>
+CycleReport timed_cycle(Pacer& pacer, bool paced, LoopStats& stats, Body&& body) noexcept {
+  const double lateness_s = paced ? pacer.wait() : -1.0;
+  const std::int64_t t0 = Pacer::now_ns();
+  const CycleReport report = body(paced ? pacer.overrun_streak() : 0);
+  const std::int64_t t1 = Pacer::now_ns();
+  const bool overrun = paced && pacer.end_cycle();
+  stats.record_cycle(seconds_between(t0, t1), lateness_s, overrun);
+  return report;
+}
+
+LoopEvent trip_event(const Job& j) noexcept {
+  LoopEvent e;
+  e.type = LoopEventType::kInterlockTrip;
+  e.job_id = j.id;
+  e.t_s = j.abort.t_s;
+  e.reason = j.abort.trip.reason;
+  e.channel = j.abort.trip.channel;
+  e.value = j.abort.trip.value;
+  e.limit = j.abort.trip.limit;
+  return e;
+}
+
 LoopEvent finished_event(const Job& j) noexcept {
   LoopEvent e;
   e.type = LoopEventType::kJobFinished;
@@ -95,7 +121,7 @@ RtPrivileges Loop::start() {
 
 void Loop::stop() {
   if (!thread_.joinable()) return;
-  while (!send(Command{CommandType::kStop, nullptr, 0, 0, 0})) {
+  while (!send(Command{CommandType::kStop, nullptr})) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   thread_.join();
@@ -116,18 +142,14 @@ bool Loop::send(const Command& c) {
 
 bool Loop::submit(std::unique_ptr<Job>& job) {
   if (!job) return false;
-  if (!send(Command{CommandType::kStartJob, job.get(), 0, 0, 0})) return false;
+  if (!send(Command{CommandType::kStartJob, job.get()})) return false;
   (void)job.release();  // the loop owns it now
   return true;
 }
 
-bool Loop::abort() { return send(Command{CommandType::kAbort, nullptr, 0, 0, 0}); }
+bool Loop::abort() { return send(Command{CommandType::kAbort, nullptr}); }
 
-bool Loop::set_tvc_gains(double kd, double kv, double ka) {
-  return send(Command{CommandType::kSetGains, nullptr, kd, kv, ka});
-}
-
-bool Loop::reset_fault() { return send(Command{CommandType::kResetFault, nullptr, 0, 0, 0}); }
+bool Loop::reset_fault() { return send(Command{CommandType::kResetFault, nullptr}); }
 
 std::unique_ptr<Job> Loop::take_finished() {
   std::lock_guard<std::mutex> lock(consumer_mutex_);
@@ -196,7 +218,7 @@ void Loop::start_job(Job* job) noexcept {
       ok = false;  // exceptions never cross the loop: the job fails instead
     }
   }
-  if (!ok || !runner_.begin(*job, plant_.dt_s())) {
+  if (!ok || !runner_.begin(*job, plant_)) {
     job->status = JobStatus::kFailed;
     emit(finished_event(*job));
     give_back(job);
@@ -243,8 +265,7 @@ void Loop::handle_idle_command(const Command& c) noexcept {
       stop_requested_ = true;
       break;
     case CommandType::kAbort:
-    case CommandType::kSetGains:
-      break;  // nothing to abort or tune
+      break;  // nothing to abort
   }
 }
 
@@ -267,12 +288,6 @@ void Loop::handle_busy_command(const Command& c) noexcept {
     case CommandType::kAbort:
       runner_.request_abort();
       break;
-    case CommandType::kSetGains:
-      runner_.set_tvc_gains(c.kd, c.kv, c.ka);
-      e.type = LoopEventType::kGainsApplied;
-      e.value = c.kd;
-      emit(e);
-      break;
     case CommandType::kResetFault:
       e.type = LoopEventType::kResetRefused;
       emit(e);
@@ -287,45 +302,22 @@ void Loop::handle_busy_command(const Command& c) noexcept {
 
 void Loop::run_cycle(Pacing pacing) noexcept {
   const bool paced = pacing == Pacing::kRealtime;
-  double lateness_s = -1.0;
-  if (paced) {
-    if (!paced_) {
-      pacer_.resync();
-      paced_ = true;
-    }
-    lateness_s = pacer_.wait();
-  } else {
-    paced_ = false;
-  }
-  const std::int64_t t0 = Pacer::now_ns();
+  if (paced && !paced_) pacer_.resync();
+  paced_ = paced;
   const TelemetryOut out{&telemetry_, &telemetry_dropped_};
-  CycleReport report;
-  if (runner_.job() != nullptr) {
-    report = runner_.step(plant_, paced ? pacer_.overrun_streak() : 0, out);
-  } else {
+  const CycleReport report = timed_cycle(pacer_, paced, stats_, [&](int overrun_streak) {
+    if (runner_.job() != nullptr) return runner_.step(plant_, overrun_streak, out);
     const bool hold =
         config_.idle_hold && state_.load(std::memory_order_relaxed) != LoopState::kFault;
-    runner_.idle_step(plant_, config_.idle_settle, hold,
-                      config_.idle_telemetry ? out : TelemetryOut{});
-  }
-  const std::int64_t t1 = Pacer::now_ns();
-  const bool overrun = paced && pacer_.end_cycle();
-  stats_.record_cycle(seconds_between(t0, t1), lateness_s, overrun);
+    runner_.idle_step(plant_, config_.idle, hold, config_.idle_telemetry ? out : TelemetryOut{});
+    return CycleReport{};
+  });
   plant_t_.store(plant_.read().t_s, std::memory_order_relaxed);
 
   if (runner_.job() == nullptr) return;
-  Job& j = *runner_.job();
   progress_.store(runner_.progress(), std::memory_order_relaxed);
   if (report.tripped_now) {
-    LoopEvent e;
-    e.type = LoopEventType::kInterlockTrip;
-    e.job_id = j.id;
-    e.t_s = j.abort.t_s;
-    e.reason = j.abort.trip.reason;
-    e.channel = j.abort.trip.channel;
-    e.value = j.abort.trip.value;
-    e.limit = j.abort.trip.limit;
-    emit(e);
+    emit(trip_event(*runner_.job()));
     state_.store(LoopState::kFading, std::memory_order_release);
   }
   if (report.finished) finish_job();
@@ -372,20 +364,16 @@ JobStatus run_blocking(io::Plant& plant, Job& job, const LoopConfig& config,
   }
   if (job.on_start) job.on_start(plant);
   JobRunner runner(config.max_rms_window_samples);
-  if (!runner.begin(job, plant.dt_s())) return job.status;
+  if (!runner.begin(job, plant)) return job.status;
   LoopStats local;
   LoopStats& st = stats != nullptr ? *stats : local;
   const bool paced = pacing == Pacing::kRealtime;
   Pacer pacer(plant.dt_s(), config.spin_s);
-  const TelemetryOut out{};
   for (;;) {
     if (abort != nullptr && abort->load(std::memory_order_relaxed)) runner.request_abort();
-    const double lateness_s = paced ? pacer.wait() : -1.0;
-    const std::int64_t t0 = Pacer::now_ns();
-    const CycleReport report = runner.step(plant, paced ? pacer.overrun_streak() : 0, out);
-    const std::int64_t t1 = Pacer::now_ns();
-    const bool overrun = paced && pacer.end_cycle();
-    st.record_cycle(seconds_between(t0, t1), lateness_s, overrun);
+    const CycleReport report = timed_cycle(pacer, paced, st, [&](int overrun_streak) {
+      return runner.step(plant, overrun_streak, TelemetryOut{});
+    });
     if (report.finished) break;
   }
   job.recording.trim();

@@ -20,7 +20,7 @@
 
 namespace shakelab::rt {
 
-/// idle | running | fading (a job in its abort fade / centering) | fault (after an interlock
+/// idle | running | fading (a job in its planned stop / centering) | fault (after an interlock
 /// trip, until a reset command). An operator abort goes running -> fading -> idle.
 enum class LoopState : std::uint8_t { kIdle, kRunning, kFading, kFault };
 [[nodiscard]] const char* to_string(LoopState s) noexcept;
@@ -38,9 +38,10 @@ struct LoopConfig {
   std::size_t return_capacity = 64;
   std::size_t max_rms_window_samples = 100000;  ///< longest RMS window a job may ask (10 s)
   /// Realtime pacing keeps cycling while idle (a table must be held, and monitors see it):
-  /// the centering PD holds it when idle, the valve is held at null in fault.
+  /// the stop's valve law holds it at rest at centre when idle, the valve is held at null in
+  /// fault.
   bool idle_hold = true;
-  SettleParams idle_settle;    ///< PD gains of the idle hold
+  IdleHold idle;               ///< law, plant model and valve limit of the idle hold
   bool idle_telemetry = true;  ///< publish samples (job id 0) while idle in realtime
 };
 
@@ -73,7 +74,6 @@ class Loop {
   /// it comes back from take_finished()); false when the mailbox is full (job untouched).
   bool submit(std::unique_ptr<Job>& job);
   bool abort();
-  bool set_tvc_gains(double kd, double kv, double ka);
   bool reset_fault();
 
   // --- Outputs (one consumer thread each) ---

@@ -13,8 +13,7 @@ namespace shakelab::rt {
 
 enum class CommandType : std::uint8_t {
   kStartJob,    ///< job: owned by the loop from here on
-  kAbort,       ///< abort the active job through the safe path (returns to idle)
-  kSetGains,    ///< TVC gains for the active job's controller
+  kAbort,       ///< abort the active job through the planned stop (returns to idle)
   kResetFault,  ///< clear a fault left by an interlock trip
   kStop,        ///< end the loop thread (abort and settle the active job first)
 };
@@ -22,9 +21,6 @@ enum class CommandType : std::uint8_t {
 struct Command {
   CommandType type = CommandType::kAbort;
   Job* job = nullptr;  ///< kStartJob only
-  double kd = 0.0;     ///< kSetGains: V/m
-  double kv = 0.0;     ///< V/(m/s)
-  double ka = 0.0;     ///< V/(m/s^2)
 };
 
 /// The two rings plus a wake-up counter for a loop that sleeps while idle in fast pacing.

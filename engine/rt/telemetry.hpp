@@ -14,9 +14,9 @@ namespace shakelab::rt {
 enum class CyclePhase : std::uint8_t {
   kIdle,        ///< no job (realtime pacing keeps cycling, holding the table)
   kTracking,    ///< following the job's setpoints
-  kAbortFade,   ///< drive faded out after a trip or abort
-  kCentering,   ///< centering PD until at rest
-  kSensorNull,  ///< sensor trip: command ramped to null
+  kStopping,    ///< the planned stop after a trip or abort (and the reference's fade)
+  kCentering,   ///< the planned move back to centre, then held until at rest
+  kSensorNull,  ///< no trusted displacement (or nothing trusted): command ramped to null
   kDone,
 };
 [[nodiscard]] const char* to_string(CyclePhase p) noexcept;
@@ -42,7 +42,6 @@ enum class LoopEventType : std::uint8_t {
   kStartRefused,   ///< a start command while busy or in fault; the job comes back kRefused
   kFaultCleared,   ///< reset command accepted
   kResetRefused,   ///< reset while a job is still active
-  kGainsApplied,
 };
 [[nodiscard]] const char* to_string(LoopEventType t) noexcept;
 

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/control/complementary_filter.hpp"
 #include "engine/control/drive.hpp"
 #include "engine/control/fl_tvc_controller.hpp"
 #include "../engine/control/true_fl_params.hpp"
@@ -48,11 +49,14 @@ void BM_ClosedLoop20s(benchmark::State& state) {
   control::FlTvcOptions o;
   o.variant = state.range(1) ? control::Variant::kImproved : control::Variant::kPaper;
   control::FlTvcController c(s.fl, o);
+  control::ComplementaryVelocityFilter velocity(s.pp.dt_s, 2.0);
   for (auto _ : state) {
     plant.reset();
     c.reset();
+    velocity.reset();
     for (const auto& sp : s.sp) {
-      plant.write(c.update(plant.read(), sp));
+      const io::Measurements m = plant.read();
+      plant.write(c.update(m, velocity.update(m.x_m, m.a_m_s2), sp));
       plant.advance();
     }
     benchmark::DoNotOptimize(plant.read().a_m_s2);
@@ -75,7 +79,7 @@ void BM_ControllerUpdate(benchmark::State& state) {
   std::size_t i = 0;
   for (auto _ : state) {
     m.x_m = 1e-3 * static_cast<double>(i % 7);
-    benchmark::DoNotOptimize(c.update(m, s.sp[i]));
+    benchmark::DoNotOptimize(c.update(m, 0.01, s.sp[i]));
     i = (i + 1) % s.sp.size();
   }
 }

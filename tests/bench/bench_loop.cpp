@@ -27,7 +27,7 @@ using namespace shakelab;
 class FeedForward : public control::CycleController {
  public:
   void reset() noexcept override {}
-  double update(const io::Measurements&, const control::Setpoint& sp) noexcept override {
+  double update(const io::Measurements&, double, const control::Setpoint& sp) noexcept override {
     return sp.u_ff_v;
   }
 };
@@ -55,7 +55,7 @@ void BM_CycleStep(benchmark::State& state) {
   io::SimulatedPlant plant(p, {true, 7});
   rt::JobRunner runner;
   auto job = open_loop_job(1, 20.0, p.dt_s, p.hydraulic.end_stop_m());
-  runner.begin(*job, p.dt_s);
+  runner.begin(*job, plant);
   rt::SpscRing<rt::TelemetrySample> ring(16384);
   std::atomic<std::uint64_t> dropped{0};
   const rt::TelemetryOut out{&ring, &dropped};
@@ -67,7 +67,7 @@ void BM_CycleStep(benchmark::State& state) {
     if (r.finished) {
       state.PauseTiming();
       job = open_loop_job(1, 20.0, p.dt_s, p.hydraulic.end_stop_m());
-      runner.begin(*job, p.dt_s);
+      runner.begin(*job, plant);
       state.ResumeTiming();
     }
   }

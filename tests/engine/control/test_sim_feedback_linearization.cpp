@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include "engine/control/complementary_filter.hpp"
 #include "engine/control/feedback_linearization.hpp"
 #include "engine/control/fl_tvc_controller.hpp"
 #include "engine/io/simulated_plant.hpp"
@@ -96,6 +97,7 @@ TEST(FeedbackLinearizationInSimulator, ThroughSpoolInversionWithinHalfStepLag) {
     o.tvc_enabled = false;
     FlTvcController c(true_fl(pp), o);
     const double dt = pp.dt_s;
+    ComplementaryVelocityFilter velocity(dt, 2.0);  // the loop's estimate, as rt::JobRunner
     const double aw = pp.hydraulic.area_m2;
     const Desired des{f, f < 20 ? 1e4 : 2e4};
     Rel centred, lag_model;
@@ -105,7 +107,7 @@ TEST(FeedbackLinearizationInSimulator, ThroughSpoolInversionWithinHalfStepLag) {
       sp.dp_des_n_s = des(t);
       const auto m = plant.read();
       const double f0 = aw * (m.p1_pa - m.p2_pa);
-      plant.write(c.update(m, sp));
+      plant.write(c.update(m, velocity.update(m.x_m, m.a_m_s2), sp));
       plant.advance();
       const auto m1 = plant.read();
       const double got = (aw * (m1.p1_pa - m1.p2_pa) - f0) / dt;

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include "engine/control/complementary_filter.hpp"
 #include "engine/control/fl_tvc_controller.hpp"
 #include "engine/io/simulated_plant.hpp"
 #include "true_fl_params.hpp"
@@ -29,13 +30,15 @@ double spool_tracking_rel(Variant v, double f_hz) {
   o.tvc_enabled = false;
   o.variant = v;
   FlTvcController c(true_fl(pp), o);
+  ComplementaryVelocityFilter velocity(pp.dt_s, 2.0);
   double e2 = 0, r2 = 0;
   for (int n = 0; n < 2000; ++n) {
     const double t = n * pp.dt_s;
     const double fade = t < 0.05 ? 0.5 * (1 - std::cos(kPi * t / 0.05)) : 1.0;
     Setpoint sp;
     sp.dp_des_n_s = 2e4 * 2 * kPi * f_hz * fade * std::cos(2 * kPi * f_hz * t);
-    plant.write(c.update(plant.read(), sp));
+    const io::Measurements m = plant.read();
+    plant.write(c.update(m, velocity.update(m.x_m, m.a_m_s2), sp));
     plant.advance();
     if (t > 0.1) {
       const double d = plant.true_state().spool_m - c.last().y_des_m;

@@ -4,3 +4,6 @@ shakelab_gtest(test_jobs_plan SOURCES test_plan_executors.cpp test_reference.cpp
 # engine/jobs: the memory a job states before it is accepted (issue 11).
 shakelab_gtest(test_jobs_memory SOURCES test_job_memory.cpp LIBS shakelab_engine
   LABELS engine jobs)
+# Jobs built by engine/jobs and run through the loop's cycle code on the simulated plant.
+shakelab_gtest(test_jobs_planned_stop_sim SOURCES test_planned_stop_sim.cpp LIBS shakelab_engine
+  LABELS engine jobs)

@@ -16,3 +16,4 @@ shakelab_gtest(test_rt_loop_handoffs SOURCES test_loop_handoffs.cpp LIBS ${RT_LI
 shakelab_gtest(test_rt_sim_plant_safe_stop SOURCES test_sim_plant_safe_stop.cpp LIBS ${RT_LIBS}
   LABELS engine rt)
 shakelab_gtest(test_rt_recording SOURCES test_recording.cpp LIBS ${RT_LIBS} LABELS engine rt)
+shakelab_gtest(test_rt_stop_planner SOURCES test_stop_planner.cpp LIBS ${RT_LIBS} LABELS engine rt)

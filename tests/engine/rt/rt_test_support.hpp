@@ -12,15 +12,18 @@
 
 #include "engine/control/cycle_controller.hpp"
 #include "engine/io/plant.hpp"
+#include "engine/io/simulation_truth.hpp"
 #include "engine/rt/job.hpp"
 
 namespace shakelab::rt::testing {
 
 /// Rigid 5080 kg table on a critically lapped valve-controlled actuator (paper Table 1
-/// figures), chambers linearised at mid-stroke: y' = (C_sp*u - y)/tau,
-/// Q = g*y*sqrt(Ps/2 - sgn(y)*dP/2), dP' = 2*beta/v0*(Q - Aw*v), M*v' = Aw*dP - Cp*v.
-/// Noise-free. Exposes its true state for the tests' final checks.
-class ToyPlant : public io::Plant {
+/// figures), matched flows from pressures symmetric about Ps/2: y' = (C_sp*u - y)/tau,
+/// Q = g*y*sqrt(Ps/2 - sgn(y)*dP/2), dP' = beta*(1/(v0 + Aw x) + 1/(v0 - Aw x))*(Q - Aw*v),
+/// M*v' = Aw*dP - Cp*v (the oil column stiffens towards the end stops as the real one does).
+/// Noise-free; offers its true acceleration (io::SimulationTruth, equal to the measured one)
+/// and its true state for the tests' final checks.
+class ToyPlant : public io::Plant, public io::SimulationTruth {
  public:
   static constexpr double kDt = 1e-4, kAw = 5.9e-3, kBeta = 1.5e9, kV0 = 8.86e-4;
   static constexpr double kPs = 28e6, kCp = 1e3, kMass = 5080.0, kTau = 1e-2, kCsp = 1.8e-4;
@@ -50,7 +53,8 @@ class ToyPlant : public io::Plant {
       y_ += h * (kCsp * u_ - y_) / kTau;
       const double s = y_ >= 0 ? 1.0 : -1.0;
       const double q = kG * y_ * std::sqrt(std::max(kPs / 2 - s * dp_ / 2, 0.0));
-      dp_ += h * 2 * kBeta / kV0 * (q - kAw * v_);
+      const double v1 = std::max(kV0 + kAw * x_, 0.05 * kV0), v2 = std::max(kV0 - kAw * x_, 0.05 * kV0);
+      dp_ += h * kBeta * (1 / v1 + 1 / v2) * (q - kAw * v_);
       v_ += h * accel();
       x_ += h * v_;
     }
@@ -60,7 +64,17 @@ class ToyPlant : public io::Plant {
   }
   double dt_s() const noexcept override { return kDt; }
   io::PlantKind kind() const noexcept override { return kind_; }
+  double true_table_accel_m_s2() const noexcept override { return accel(); }
+  bool sensor_noise_enabled() const noexcept override { return false; }
 
+  /// Moving steadily at v from x (spool open for the flow, force balancing the friction).
+  void set_state(double x_m, double v_m_s) {
+    x_ = x_m;
+    v_ = v_m_s;
+    y_ = kAw * v_m_s / (kG * std::sqrt(kPs / 2));
+    u_ = y_ / kCsp;
+    dp_ = kCp * v_m_s / kAw;
+  }
   double true_x() const { return x_; }
   double true_v() const { return v_; }
   double max_abs_x() const { return max_abs_x_; }
@@ -75,14 +89,18 @@ class ToyPlant : public io::Plant {
   io::PlantKind kind_ = io::PlantKind::kSimulated;
 };
 
-/// Wraps a plant and corrupts what it reports from `after_s` of plant time on.
-class FaultInjectingPlant : public io::Plant {
+/// Wraps a plant and corrupts what it reports from `after_s` of plant time on. Passes the
+/// inner plant's truth through, and counts as noisy (a faulty sensor on a real table: the
+/// frozen check applies).
+class FaultInjectingPlant : public io::Plant, public io::SimulationTruth {
  public:
   struct Faults {
     double after_s = std::numeric_limits<double>::infinity();
     double p1_offset_pa = 0.0;  ///< pressure fault
     bool nan_accel = false;     ///< sensor NaN
+    bool nan_x = false;
     bool freeze_x = false;      ///< x repeats its last value bit for bit
+    bool freeze_a = false;
     double sleep_s = 0.0;       ///< advance() sleeps this long (deadline loss)
     double until_s = std::numeric_limits<double>::infinity();  ///< faults end here
   };
@@ -92,11 +110,14 @@ class FaultInjectingPlant : public io::Plant {
     io::Measurements m = inner_.read();
     if (!active(m.t_s)) {
       frozen_x_ = m.x_m;
+      frozen_a_ = m.a_m_s2;
       return m;
     }
     m.p1_pa += f_.p1_offset_pa;
     if (f_.nan_accel) m.a_m_s2 = std::numeric_limits<double>::quiet_NaN();
+    if (f_.nan_x) m.x_m = std::numeric_limits<double>::quiet_NaN();
     if (f_.freeze_x) m.x_m = frozen_x_;
+    if (f_.freeze_a) m.a_m_s2 = frozen_a_;
     return m;
   }
   void write(double v) noexcept override { inner_.write(v); }
@@ -108,49 +129,46 @@ class FaultInjectingPlant : public io::Plant {
   }
   double dt_s() const noexcept override { return inner_.dt_s(); }
   io::PlantKind kind() const noexcept override { return inner_.kind(); }
+  double true_table_accel_m_s2() const noexcept override {
+    const auto* t = dynamic_cast<const io::SimulationTruth*>(&inner_);
+    return t != nullptr ? t->true_table_accel_m_s2() : 0.0;
+  }
+  bool sensor_noise_enabled() const noexcept override { return true; }
 
  private:
   bool active(double t) const noexcept { return t >= f_.after_s && t < f_.until_s; }
   io::Plant& inner_;
   Faults f_;
   mutable double frozen_x_ = 0.0;
+  mutable double frozen_a_ = 0.0;
 };
 
 /// Plays the setpoint's feed-forward voltage (the open-loop kind).
 class FeedForwardOnly : public control::CycleController {
  public:
   void reset() noexcept override { updates = 0; }
-  double update(const io::Measurements&, const control::Setpoint& sp) noexcept override {
+  double update(const io::Measurements&, double, const control::Setpoint& sp) noexcept override {
     ++updates;
     return sp.u_ff_v;
   }
-  void set_tvc_gains(double kd, double kv, double ka) noexcept override {
-    gains[0] = kd, gains[1] = kv, gains[2] = ka;
-  }
   long updates = 0;
-  double gains[3] = {0, 0, 0};
 };
 
 /// Feed-forward plus a three-term loop on displacement towards d_ref (with a on a_ref for
-/// the oil column's damping): a stand-in for a controller that closes a displacement loop
-/// (has_tvc) in these tests. Not a production control law.
+/// the oil column's damping), on the loop's velocity estimate: a stand-in for a controller
+/// that closes a displacement loop (a TVC) in these tests. Not a production control law.
 class DisplacementPd : public control::CycleController {
  public:
   explicit DisplacementPd(double kp = 20.0, double kd = 1.0, double ka = 0.1)
       : kp_(kp), kd_(kd), ka_(ka) {}
-  void reset() noexcept override { have_ = false; }
-  double update(const io::Measurements& m, const control::Setpoint& sp) noexcept override {
-    const double v = have_ ? (m.x_m - last_x_) / 1e-4 : 0.0;
-    last_x_ = m.x_m;
-    have_ = true;
+  void reset() noexcept override {}
+  double update(const io::Measurements& m, double v, const control::Setpoint& sp) noexcept override {
     return sp.u_ff_v + kp_ * (sp.d_ref_m - m.x_m) + kd_ * (sp.v_ref_m_s - v) +
            ka_ * (sp.a_ref_m_s2 - m.a_m_s2);
   }
 
  private:
   double kp_, kd_, ka_;
-  double last_x_ = 0.0;
-  bool have_ = false;
 };
 
 /// Always answers `u` volts.
@@ -158,7 +176,9 @@ class ConstantCommand : public control::CycleController {
  public:
   explicit ConstantCommand(double u) : u_(u) {}
   void reset() noexcept override {}
-  double update(const io::Measurements&, const control::Setpoint&) noexcept override { return u_; }
+  double update(const io::Measurements&, double, const control::Setpoint&) noexcept override {
+    return u_;
+  }
 
  private:
   double u_;

@@ -1,9 +1,14 @@
-// Each interlock trips on a job or a fault-injecting plant built to trip it, and the table
-// ends at rest inside its limits, the job aborted with its reason recorded.
+// Each interlock trips on a job or a fault-injecting plant built to trip it, and the planned
+// stop that follows is judged by what the table felt, read from the recording: the stop's peak
+// acceleration, measured and true, against interlocks.stop_accel_limit_m_s2, the time the
+// valve sat at its limit, the end stops never reached, the table at rest (and back at centre
+// unless its displacement could not be trusted). Each test prints the stop's figures.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
+#include "engine/jobs/run_metrics.hpp"
 #include "engine/rt/loop.hpp"
 #include "rt_test_support.hpp"
 
@@ -33,10 +38,26 @@ std::unique_ptr<Job> open_loop(double duration_s, F u_of_t) {
       std::make_unique<testing::FeedForwardOnly>());
 }
 
+jobs::StopMetrics stop_figures(const Job& job, const char* name) {
+  const auto s = jobs::stop_metrics(job, kDt);
+  if (!s) {
+    ADD_FAILURE() << name << ": no stop";
+    return {};
+  }
+  std::printf(
+      "%-22s %-10s mode %-15s plan %5.2f m/s^2 (%s) | stop accel %5.2f measured, %5.2f true "
+      "(peak |a| %5.2f) | valve saturated %.4f s | %.3f s | final x %+.5f m\n",
+      name, to_string(job.abort.trip.reason), to_string(job.abort.mode), s->planned_decel_m_s2,
+      to_string(s->fit), s->peak_stop_accel_m_s2, s->peak_stop_accel_true_m_s2.value_or(NAN),
+      s->peak_accel_true_m_s2.value_or(NAN), s->valve_saturated_s, s->duration_s,
+      s->final_displacement_m);
+  return *s;
+}
+
 // The common end of every trip: aborted for `reason`, stopped well before the job's end, the
-// true table never at an end stop, at rest, and (except after a sensor trip, which locks
-// the table where it is) back at centre.
-void expect_safe_stop(const ToyPlant& plant, const Job& job, TripReason reason,
+// stop inside its acceleration limit (measured and true) without saturating the valve, the
+// true table never at an end stop, at rest, and (unless the displacement was lost) centred.
+void expect_safe_stop(const ToyPlant& plant, const Job& job, TripReason reason, const char* name,
                       bool centred = true) {
   EXPECT_EQ(job.status, JobStatus::kAborted);
   EXPECT_EQ(job.abort.trip.reason, reason) << to_string(job.abort.trip.reason);
@@ -45,63 +66,127 @@ void expect_safe_stop(const ToyPlant& plant, const Job& job, TripReason reason,
   EXPECT_NEAR(job.abort.t_s, (job.samples_executed - 1) * kDt, 1e-9);
   EXPECT_TRUE(job.abort.settled);
   EXPECT_FALSE(plant.hit_end_stop());
-  EXPECT_LT(plant.max_abs_x(), ToyPlant::kEndStop);
+  EXPECT_LT(plant.max_abs_x(), ToyPlant::kEndStop - job.limits.stop_margin_m);
   EXPECT_LT(std::abs(plant.true_v()), 0.01) << "at rest";
   EXPECT_LT(std::abs(plant.true_x()), job.limits.stroke_limit_m);
   if (centred) {
     EXPECT_LT(std::abs(plant.true_x()), 3e-3) << "back at centre";
   }
-  // The recording covers the settle phase and its command ends at (or near) null.
   EXPECT_GT(job.recording.samples, job.samples_executed);
   EXPECT_EQ(job.recording.samples, job.cycles_executed);
   EXPECT_LT(std::abs(job.recording.u[job.recording.samples - 1]), 0.1);
+
+  const jobs::StopMetrics s = stop_figures(job, name);
+  const double limit = job.limits.stop_accel_limit_m_s2;
+  EXPECT_FALSE(s.above_limit) << to_string(s.fit);
+  EXPECT_LE(s.planned_decel_m_s2, limit);
+  if (!std::isnan(s.peak_stop_accel_m_s2)) {  // NaN: the accelerometer itself was lost
+    EXPECT_LE(s.peak_stop_accel_m_s2, limit) << "measured";
+  }
+  ASSERT_TRUE(s.peak_stop_accel_true_m_s2.has_value());
+  EXPECT_LE(*s.peak_stop_accel_true_m_s2, limit) << "true";
+  EXPECT_EQ(s.valve_saturated_s, 0.0);
 }
 
-TEST(InterlockTrip, StrokeOnAnOpenLoopDrift) {
-  // 1 V held: ~0.23 m/s towards the end stop; the trip at 0.14 m must stop it before 0.150 m.
+TEST(InterlockTrip, StrokeOnAnOpenLoopDriftTowardsThePlusEnd) {
+  // 1 V held: ~0.23 m/s towards the end stop. The braking curve trips where a stop at half
+  // the limit would end at 0.14 m, and the stop ends there.
   auto job = open_loop(3.0, [](double) { return 1.0; });
   job->fade_in_s = 0.05;
   job->prepare(kDt, ToyPlant::kEndStop);
   ToyPlant plant;
   run_blocking(plant, *job, fast());
-  expect_safe_stop(plant, *job, TripReason::kStroke);
-  EXPECT_GT(job->abort.trip.value, 0.14);
+  expect_safe_stop(plant, *job, TripReason::kStroke, "stroke, +0.23 m/s");
+  EXPECT_GT(job->abort.trip.value, 0.14) << "where it would have stopped";
+  EXPECT_LT(job->recording.x[job->abort.at_sample], 0.14) << "tripped before the limit";
   EXPECT_DOUBLE_EQ(job->abort.trip.limit, 0.14);
+  EXPECT_EQ(job->abort.fit, StopFit::kPreferred);
+  EXPECT_LT(plant.max_abs_x(), 0.1405);
 }
 
-TEST(InterlockTrip, StrokeWithADisplacementLoopFadingItsReference) {
-  // A controller closing a displacement loop (has_tvc) following a reference to 0.12 m, with
-  // the job's stroke limit at 0.10 m: after the trip the faded reference alone brings the
-  // table back (references are validated inside the end stops before a job exists), then
-  // the centering phase settles it.
+TEST(InterlockTrip, StrokeAtHighVelocityTowardsTheMinusEnd) {
+  // -2.5 V: 0.56 m/s towards -0.15 m.
+  auto job = open_loop(2.0, [](double) { return -2.5; });
+  job->fade_in_s = 0.05;
+  job->prepare(kDt, ToyPlant::kEndStop);
+  ToyPlant plant;
+  run_blocking(plant, *job, fast());
+  expect_safe_stop(plant, *job, TripReason::kStroke, "stroke, -0.56 m/s");
+  EXPECT_LT(job->abort.trip.value, -0.14);
+  EXPECT_GT(plant.true_v(), -0.01);
+}
+
+TEST(InterlockTrip, NearTheEndStopAtHighVelocityPhysicsLeavesNoChoice) {
+  // At rest 15 mm from the stroke limit, the valve is thrown wide open (a hard-over command):
+  // the table leaps outwards at the hydraulics' full force. The braking curve trips within a
+  // few cycles, but by the time the spool answers there is no room left to stop at 5 m/s^2.
+  // The plan goes above the limit, says so, and keeps the table off the end stop.
+  auto job = open_loop(1.0, [](double) { return 10.0; });
+  job->prepare(kDt, ToyPlant::kEndStop);
+  ToyPlant plant;
+  plant.set_state(0.125, 0.0);
+  run_blocking(plant, *job, fast());
+  EXPECT_EQ(job->abort.trip.reason, TripReason::kStroke);
+  const jobs::StopMetrics s = stop_figures(*job, "stroke, no choice");
+  const Recording& r = job->recording;
+  double hard_over_peak = 0.0;  // what the hard-over itself did, up to the trip
+  for (std::size_t i = 0; i <= job->abort.at_sample; ++i) {
+    hard_over_peak = std::max(hard_over_peak, std::abs(r.a_true[i]));
+  }
+  std::printf("  the hard-over reached %.2f m/s^2 before the trip\n", hard_over_peak);
+  EXPECT_TRUE(s.above_limit) << "the run says so";
+  EXPECT_GT(s.planned_decel_m_s2, job->limits.stop_accel_limit_m_s2);
+  EXPECT_LT(s.planned_decel_m_s2, job->limits.stop_accel_max_m_s2);
+  EXPECT_FALSE(plant.hit_end_stop());
+  EXPECT_LT(plant.max_abs_x(), ToyPlant::kEndStop - 0.005) << "clear of the cushion";
+  EXPECT_TRUE(job->abort.settled);
+  EXPECT_LT(std::abs(plant.true_x()), 3e-3);
+}
+
+TEST(InterlockTrip, StrokeWithAReferenceFadedThroughTheJobsOwnController) {
+  // A controller closing a displacement loop (a TVC's stand-in) following a smooth reference
+  // towards 0.12 m, with the job's stroke limit at 0.10 m: the stop plans the drift around
+  // the reference, which the controller keeps playing, faded.
+  const double T = 2.4;
   auto job = testing::make_job(
       2, 30000,
-      [](double t) {
+      [&](double t) {
         control::Setpoint s;
-        s.d_ref_m = 0.12 * std::min(t / 1.2, 1.0);
-        s.v_ref_m_s = t < 1.2 ? 0.1 : 0.0;
+        const double w = kPi / T, tt = std::min(t, T);
+        s.d_ref_m = 0.06 * (1 - std::cos(w * tt));
+        s.v_ref_m_s = t < T ? 0.06 * w * std::sin(w * tt) : 0.0;
+        s.a_ref_m_s2 = t < T ? 0.06 * w * w * std::cos(w * tt) : 0.0;
+        s.u_ff_v = s.v_ref_m_s / 0.226;
         return s;
       },
       std::make_unique<testing::DisplacementPd>());
-  job->has_tvc = true;
+  job->has_reference_motion = true;
   job->limits.stroke_limit_m = 0.10;
   job->prepare(kDt, ToyPlant::kEndStop);
   ToyPlant plant;
   run_blocking(plant, *job, fast());
-  expect_safe_stop(plant, *job, TripReason::kStroke);
-  EXPECT_LT(plant.max_abs_x(), 0.13);
+  expect_safe_stop(plant, *job, TripReason::kStroke, "stroke, with reference");
+  EXPECT_EQ(job->abort.mode, StopMode::kWithReference);
+  // The reference itself heads past the stroke limit (to 0.12 m): its faded remainder cannot
+  // stay inside 0.10 m, so the plan keeps room below the hard bound for it.
+  EXPECT_EQ(job->abort.fit, StopFit::kHard);
+  double lo = 0, hi = 0;
+  job->reference_excursion(job->abort.at_sample, 5000, lo, hi);
+  EXPECT_LT(plant.max_abs_x(), 0.1442);
+  EXPECT_LT(plant.max_abs_x(), hi + 0.005) << "the faded reference's reach, and little more";
 }
 
 TEST(InterlockTrip, Velocity) {
-  // 6 V at 2 Hz (cosine, so that the displacement is centred): about 1.3 m/s peak within
-  // +/-0.11 m of stroke; the fade-in keeps the chamber pressures inside their limits.
-  auto job = open_loop(2.0, [](double t) { return 6.0 * std::cos(2 * kPi * 2.0 * t); });
+  // A 1.3 Hz cosine drive of 0.65 m/s amplitude against a 0.6 m/s limit: the trip comes near
+  // the middle of the stroke, where a stop at half the limit still fits.
+  auto job = open_loop(2.0, [](double t) { return 0.65 / 0.226 * std::cos(2 * kPi * 1.3 * t); });
   job->fade_in_s = 0.1;
+  job->limits.velocity_limit_m_s = 0.6;
   job->prepare(kDt, ToyPlant::kEndStop);
   ToyPlant plant;
   run_blocking(plant, *job, fast());
-  expect_safe_stop(plant, *job, TripReason::kVelocity);
-  EXPECT_GT(std::abs(job->abort.trip.value), 1.2);
+  expect_safe_stop(plant, *job, TripReason::kVelocity, "velocity 0.6 m/s");
+  EXPECT_GT(std::abs(job->abort.trip.value), 0.6);
 }
 
 TEST(InterlockTrip, PressureFromAFaultyTransducer) {
@@ -113,20 +198,22 @@ TEST(InterlockTrip, PressureFromAFaultyTransducer) {
   f.p1_offset_pa = 2e7;  // P1 reads ~34 MPa > 30 MPa
   FaultInjectingPlant plant(toy, f);
   run_blocking(plant, *job, fast());
-  expect_safe_stop(toy, *job, TripReason::kPressure);
+  expect_safe_stop(toy, *job, TripReason::kPressure, "pressure (transducer)");
   EXPECT_EQ(job->abort.trip.channel, SensorChannel::kP1);
+  EXPECT_EQ(job->abort.mode, StopMode::kDriveCut) << "pressures no longer trusted";
   EXPECT_NEAR(job->abort.t_s, 0.3, 1.5 * kDt);
 }
 
 TEST(InterlockTrip, SaturationOfTheValveCommand) {
-  // +/-12 V at 200 Hz: saturated all the time, yet the spool barely follows.
-  auto job =
-      open_loop(1.0, [](double t) { return std::sin(2 * kPi * 200.0 * t) >= 0 ? 12.0 : -12.0; });
+  // +/-12 V at 2.5 kHz: saturated all the time, yet the spool and the table barely follow.
+  auto job = open_loop(1.0, [](double t) {
+    return (std::lround(t / kDt) / 2) % 2 == 0 ? 12.0 : -12.0;  // 2.5 kHz: 2 cycles up, 2 down
+  });
   job->limits.saturation_time_s = 0.05;
   job->prepare(kDt, ToyPlant::kEndStop);
   ToyPlant plant;
   run_blocking(plant, *job, fast());
-  expect_safe_stop(plant, *job, TripReason::kSaturation);
+  expect_safe_stop(plant, *job, TripReason::kSaturation, "saturation");
   EXPECT_NEAR(job->abort.t_s, 0.05, 1.5 * kDt) << "on the first cycle beyond 50 ms";
   for (std::size_t i = 0; i < job->recording.samples; ++i) {
     ASSERT_LE(std::abs(job->recording.u[i]), 10.0) << "the written command is clamped";
@@ -149,7 +236,7 @@ TEST(InterlockTrip, RmsErrorAboveTheSpecThreshold) {
   job->prepare(kDt, ToyPlant::kEndStop);
   ToyPlant plant;
   run_blocking(plant, *job, fast());
-  expect_safe_stop(plant, *job, TripReason::kRmsError);
+  expect_safe_stop(plant, *job, TripReason::kRmsError, "rms error");
   EXPECT_GT(job->abort.trip.value, 2.0);
   EXPECT_DOUBLE_EQ(job->abort.trip.limit, 2.0);
   // Mean square of the error grows at about 12.5 (m/s^2)^2 per second of window filled:
@@ -157,7 +244,9 @@ TEST(InterlockTrip, RmsErrorAboveTheSpecThreshold) {
   EXPECT_NEAR(job->abort.t_s, 0.16, 0.02);
 }
 
-TEST(InterlockTrip, NanAccelerationLocksTheValveAtNull) {
+TEST(InterlockTrip, NanAccelerationStopsOnThePressuresAndCentres) {
+  // The accelerometer is gone: the chamber pressures stand in for it (a = Aw dP / M), so the
+  // stop is still planned and the table still centred.
   auto job = open_loop(2.0, [](double t) { return 0.5 * std::sin(2 * kPi * 2.0 * t); });
   job->prepare(kDt, ToyPlant::kEndStop);
   ToyPlant toy;
@@ -166,15 +255,48 @@ TEST(InterlockTrip, NanAccelerationLocksTheValveAtNull) {
   f.nan_accel = true;
   FaultInjectingPlant plant(toy, f);
   run_blocking(plant, *job, fast());
-  expect_safe_stop(toy, *job, TripReason::kSensor, /*centred=*/false);
+  expect_safe_stop(toy, *job, TripReason::kSensor, "a lost (NaN)");
   EXPECT_EQ(job->abort.trip.channel, SensorChannel::kAcceleration);
   EXPECT_TRUE(std::isnan(job->abort.trip.value));
-  // The valve was ramped to null within the configured ramp, then the job ended.
-  const double ramp_cycles = job->settle.sensor_null_ramp_s / kDt;
-  EXPECT_NEAR(static_cast<double>(job->cycles_executed - job->samples_executed), ramp_cycles, 2);
-  EXPECT_EQ(job->recording.u[job->recording.samples - 1], 0.0) << "exactly null at the end";
-  // The table travelled only the ramp's worth after the trip.
-  EXPECT_LT(toy.max_abs_x(), 0.05);
+  EXPECT_EQ(job->abort.mode, StopMode::kNoAcceleration);
+}
+
+TEST(InterlockTrip, FrozenAccelerationStopsOnThePressures) {
+  auto job = open_loop(2.0, [](double t) { return 0.5 * std::sin(2 * kPi * 2.0 * t); });
+  job->limits.frozen_cycles = 500;
+  job->prepare(kDt, ToyPlant::kEndStop);
+  ToyPlant toy;
+  FaultInjectingPlant::Faults f;
+  f.after_s = 0.3;
+  f.freeze_a = true;
+  FaultInjectingPlant plant(toy, f);
+  run_blocking(plant, *job, fast());
+  expect_safe_stop(toy, *job, TripReason::kSensor, "a frozen");
+  EXPECT_EQ(job->abort.trip.channel, SensorChannel::kAcceleration);
+  EXPECT_EQ(job->abort.mode, StopMode::kNoAcceleration);
+}
+
+// Without a displacement there is nothing to centre on: the velocity is stopped on the
+// accelerometer alone, then the valve goes to null and the table stays where it is.
+void expect_null_at_the_end(const Job& job) {
+  EXPECT_EQ(job.abort.mode, StopMode::kNoPosition);
+  EXPECT_EQ(job.abort.fit, StopFit::kPositionBlind);
+  EXPECT_EQ(job.recording.u[job.recording.samples - 1], 0.0) << "exactly null at the end";
+}
+
+TEST(InterlockTrip, NanDisplacementStopsOnTheAccelerometerThenNulls) {
+  auto job = open_loop(2.0, [](double t) { return 0.5 * std::sin(2 * kPi * 2.0 * t); });
+  job->prepare(kDt, ToyPlant::kEndStop);
+  ToyPlant toy;
+  FaultInjectingPlant::Faults f;
+  f.after_s = 0.3;
+  f.nan_x = true;
+  FaultInjectingPlant plant(toy, f);
+  run_blocking(plant, *job, fast());
+  expect_safe_stop(toy, *job, TripReason::kSensor, "x lost (NaN)", /*centred=*/false);
+  EXPECT_EQ(job->abort.trip.channel, SensorChannel::kDisplacement);
+  expect_null_at_the_end(*job);
+  EXPECT_LT(toy.max_abs_x(), 0.05) << "travelled only the stop's worth after the trip";
 }
 
 TEST(InterlockTrip, FrozenDisplacementSignal) {
@@ -187,11 +309,51 @@ TEST(InterlockTrip, FrozenDisplacementSignal) {
   f.freeze_x = true;
   FaultInjectingPlant plant(toy, f);
   run_blocking(plant, *job, fast());
-  expect_safe_stop(toy, *job, TripReason::kSensor, /*centred=*/false);
+  expect_safe_stop(toy, *job, TripReason::kSensor, "x frozen", /*centred=*/false);
   EXPECT_EQ(job->abort.trip.channel, SensorChannel::kDisplacement);
-  EXPECT_EQ(job->recording.u[job->recording.samples - 1], 0.0) << "exactly null at the end";
+  expect_null_at_the_end(*job);
   // The first frozen reading is at 0.3 s; the 500th identical reading 499 cycles later.
   EXPECT_NEAR(job->abort.t_s, 0.3 + 499 * kDt, 1.5 * kDt);
+}
+
+TEST(InterlockTrip, BothMotionSensorsLostRampsTheValveToNull) {
+  auto job = open_loop(2.0, [](double t) { return 0.5 * std::sin(2 * kPi * 2.0 * t); });
+  job->prepare(kDt, ToyPlant::kEndStop);
+  ToyPlant toy;
+  FaultInjectingPlant::Faults f;
+  f.after_s = 0.3;
+  f.nan_x = f.nan_accel = true;
+  FaultInjectingPlant plant(toy, f);
+  run_blocking(plant, *job, fast());
+  expect_safe_stop(toy, *job, TripReason::kSensor, "x and a lost", /*centred=*/false);
+  EXPECT_EQ(job->abort.mode, StopMode::kNull);
+  const double ramp_cycles = job->stop.sensor_null_ramp_s / kDt;
+  EXPECT_NEAR(static_cast<double>(job->cycles_executed - job->samples_executed), ramp_cycles, 2);
+  EXPECT_EQ(job->recording.u[job->recording.samples - 1], 0.0);
+}
+
+TEST(InterlockTrip, NonFiniteControllerOutputCutsTheDrive) {
+  struct NanAfter : control::CycleController {
+    void reset() noexcept override { n = 0; }
+    double update(const io::Measurements&, double, const control::Setpoint& sp) noexcept override {
+      return ++n > 3000 ? std::nan("") : sp.u_ff_v;
+    }
+    int n = 0;
+  };
+  auto job = testing::make_job(
+      4, 20000,
+      [](double t) {
+        control::Setpoint s;
+        s.u_ff_v = 0.5 * std::sin(2 * kPi * 2.0 * t);
+        return s;
+      },
+      std::make_unique<NanAfter>());
+  job->prepare(kDt, ToyPlant::kEndStop);
+  ToyPlant plant;
+  run_blocking(plant, *job, fast());
+  expect_safe_stop(plant, *job, TripReason::kSensor, "controller NaN");
+  EXPECT_EQ(job->abort.trip.channel, SensorChannel::kValveCmd);
+  EXPECT_EQ(job->abort.mode, StopMode::kDriveCut);
 }
 
 TEST(InterlockTrip, DeadlineLostUnderRealtimePacing) {
@@ -210,7 +372,7 @@ TEST(InterlockTrip, DeadlineLostUnderRealtimePacing) {
   FaultInjectingPlant plant(toy, f);
   LoopStats stats;
   run_blocking(plant, *job, fast(), nullptr, &stats);
-  expect_safe_stop(toy, *job, TripReason::kDeadline);
+  expect_safe_stop(toy, *job, TripReason::kDeadline, "deadline");
   EXPECT_EQ(job->abort.trip.value, 21.0);
   EXPECT_NEAR(job->abort.t_s, 0.05 + 21 * kDt, 3 * kDt);
   const LoopStatsSnapshot s = stats.snapshot();

@@ -44,11 +44,16 @@ TEST(InterlockChecker, StrokeVelocityAndPressureTripJustBeyondTheirLimits) {
   EXPECT_DOUBLE_EQ(t.value, m.x_m);
   EXPECT_DOUBLE_EQ(t.limit, l.stroke_limit_m);
 
+  // Velocity: checked with a limit low enough that the braking curve (below) allows it.
+  InterlockLimits lv = l;
+  lv.velocity_limit_m_s = 0.5;
+  c.arm(lv, kDt);
   InterlockInputs in;
-  in.velocity_m_s = 1.001 * l.velocity_limit_m_s;
+  in.velocity_m_s = 1.001 * lv.velocity_limit_m_s;
   EXPECT_EQ(c.check(at_rest(), in).reason, TripReason::kVelocity);
-  in.velocity_m_s = 0.999 * l.velocity_limit_m_s;
+  in.velocity_m_s = 0.999 * lv.velocity_limit_m_s;
   EXPECT_FALSE(c.check(at_rest(), in).tripped());
+  c.arm(l, kDt);
 
   m = at_rest();
   m.p2_pa = l.pressure_max_pa + 1.0;
@@ -60,6 +65,46 @@ TEST(InterlockChecker, StrokeVelocityAndPressureTripJustBeyondTheirLimits) {
   t = c.check(m, {});
   EXPECT_EQ(t.reason, TripReason::kPressure);
   EXPECT_DOUBLE_EQ(t.limit, l.pressure_min_pa);
+}
+
+TEST(InterlockChecker, StrokeTripsWhereAStopAtHalfTheLimitWouldEndBeyondIt) {
+  // Braking curve: x + sign(v) D(|v|, A/2, J), D(A) = (v/2)(v/A + pi A/(2J)).
+  InterlockChecker c(10000);
+  const InterlockLimits l = limits();
+  c.arm(l, kDt);
+  const double a = 0.5 * l.stop_accel_limit_m_s2, j = l.stop_jerk_m_s3;
+  auto d = [&](double v) { return 0.5 * v * (v / a + 3.14159265358979 * a / (2 * j)); };
+  io::Measurements m = at_rest();
+  InterlockInputs in;
+  in.velocity_m_s = 0.5;  // D = 52 mm
+  m.x_m = l.stroke_limit_m - d(0.5) - 1e-4;
+  EXPECT_FALSE(c.check(m, in).tripped());
+  m.x_m = l.stroke_limit_m - d(0.5) + 1e-4;
+  const Trip t = c.check(m, in);
+  EXPECT_EQ(t.reason, TripReason::kStroke);
+  EXPECT_NEAR(t.value, l.stroke_limit_m + 1e-4, 1e-12) << "where it would stop";
+  EXPECT_DOUBLE_EQ(t.limit, l.stroke_limit_m);
+  // Moving back towards centre from the same place: no trip.
+  in.velocity_m_s = -0.5;
+  EXPECT_FALSE(c.check(m, in).tripped());
+  // And on the other side, mirrored.
+  m.x_m = -m.x_m;
+  EXPECT_EQ(c.check(m, in).reason, TripReason::kStroke);
+}
+
+TEST(InterlockChecker, FrozenCheckOffWhenTheSimulationIsNoiseFree) {
+  InterlockLimits l = limits();
+  l.frozen_cycles = 10;
+  InterlockChecker c(100);
+  ASSERT_TRUE(c.arm(l, kDt, /*frozen_applies=*/false));
+  InterlockInputs in;
+  in.drive_active = true;
+  // A tiny reference on a noise-free plant: readings bit-identical for ever.
+  for (int i = 0; i < 1000; ++i) ASSERT_FALSE(c.check(at_rest(), in).tripped()) << i;
+  ASSERT_TRUE(c.arm(l, kDt, /*frozen_applies=*/true));
+  Trip t;
+  for (int i = 0; i < 20 && !t.tripped(); ++i) t = c.check(at_rest(), in);
+  EXPECT_EQ(t.reason, TripReason::kSensor);
 }
 
 TEST(InterlockChecker, SaturationTripsOnTheFirstCycleLongerThanTheLimit) {
@@ -182,6 +227,24 @@ TEST(InterlockLimits, ValidationNamesTheOffendingValue) {
   l = InterlockLimits{};
   l.frozen_cycles = 1;
   EXPECT_THROW(l.validate(0.1502, kDt), std::invalid_argument);
+  // The stop's limits: ordered, and a hard bound beyond the stroke limit.
+  l = InterlockLimits{};
+  l.stop_accel_min_m_s2 = 6.0;
+  EXPECT_THROW(l.validate(0.1502, kDt), std::invalid_argument);
+  l = InterlockLimits{};
+  l.stop_accel_max_m_s2 = 4.0;
+  EXPECT_THROW(l.validate(0.1502, kDt), std::invalid_argument);
+  l = InterlockLimits{};
+  l.stop_jerk_max_m_s3 = 100.0;
+  EXPECT_THROW(l.validate(0.1502, kDt), std::invalid_argument);
+  l = InterlockLimits{};
+  l.stop_margin_m = 0.0105;
+  try {
+    l.validate(0.1502, kDt);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("stop_margin_m"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -161,27 +161,6 @@ TEST(LoopHandoffs, TelemetryDropsAndCountsWhenNobodyReads) {
   EXPECT_EQ(i, 1024u);
 }
 
-TEST(LoopHandoffs, GainsAreForwardedToTheRunningController) {
-  ToyPlant plant;
-  Loop loop(plant, quiet(Pacing::kFast));
-  loop.start();
-  auto job = sine_job(4, 0.3);
-  job->pacing = Pacing::kRealtime;
-  auto* ctrl = static_cast<testing::FeedForwardOnly*>(job->controller.get());
-  ASSERT_TRUE(loop.submit(job));
-  std::this_thread::sleep_for(50ms);
-  ASSERT_TRUE(loop.set_tvc_gains(3.0, 2.0, 1.0));
-  auto back = wait_finished(loop);
-  ASSERT_TRUE(back);
-  loop.stop();
-  EXPECT_EQ(ctrl->gains[0], 3.0);
-  EXPECT_EQ(ctrl->gains[1], 2.0);
-  EXPECT_EQ(ctrl->gains[2], 1.0);
-  bool applied = false;
-  for (const auto& e : drain(loop)) applied |= e.type == LoopEventType::kGainsApplied;
-  EXPECT_TRUE(applied);
-}
-
 TEST(LoopHandoffs, HardwarePlantRefusesFastPacing) {
   ToyPlant plant;
   plant.set_kind(io::PlantKind::kHardware);

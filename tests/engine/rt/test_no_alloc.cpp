@@ -77,7 +77,7 @@ TEST(NoAlloc, TenThousandCyclesOfTheSharedCycleCode) {
   ToyPlant plant;
   auto job = sine_run(12000);
   JobRunner runner;
-  ASSERT_TRUE(runner.begin(*job, plant.dt_s()));
+  ASSERT_TRUE(runner.begin(*job, plant));
   SpscRing<TelemetrySample> ring(16384);
   std::atomic<std::uint64_t> dropped{0};
   const TelemetryOut out{&ring, &dropped};
@@ -97,11 +97,21 @@ TEST(NoAlloc, TenThousandCyclesOfTheSharedCycleCode) {
   EXPECT_EQ(ring.size_approx(), 10000u);
 }
 
-TEST(NoAlloc, TheAbortPathAllocatesNothingEither) {
-  ToyPlant plant;
+// Every stop path: the planner and the fade of a reference (operator abort), the drive cut
+// and the pressure substitute (a lost accelerometer), the position-blind stop and the null
+// ramp (a lost displacement).
+void stop_path_allocates_nothing(bool with_reference, bool nan_accel, bool nan_x) {
+  ToyPlant toy;
+  testing::FaultInjectingPlant::Faults f;
+  f.after_s = 0.3;
+  f.nan_accel = nan_accel;
+  f.nan_x = nan_x;
+  testing::FaultInjectingPlant plant(toy, f);
   auto job = sine_run(12000);
+  job->has_reference_motion = with_reference;
+  job->prepare(ToyPlant::kDt, ToyPlant::kEndStop);
   JobRunner runner;
-  ASSERT_TRUE(runner.begin(*job, plant.dt_s()));
+  ASSERT_TRUE(runner.begin(*job, plant));
   g_allocations = 0;
   g_counting = true;
   CycleReport r;
@@ -112,7 +122,17 @@ TEST(NoAlloc, TheAbortPathAllocatesNothingEither) {
   g_counting = false;
   EXPECT_EQ(g_allocations.load(), 0);
   EXPECT_EQ(job->status, JobStatus::kAborted);
-  EXPECT_GT(cycles, 5000) << "the abort fade (0.5 s) ran";
+  EXPECT_GT(cycles, 1000) << "a stop ran";
+  if (with_reference && !nan_accel && !nan_x) {
+    EXPECT_GT(cycles, 5000) << "the reference's fade (0.5 s) ran";
+  }
+}
+
+TEST(NoAlloc, TheStopPathsAllocateNothingEither) {
+  stop_path_allocates_nothing(true, false, false);
+  stop_path_allocates_nothing(false, false, false);
+  stop_path_allocates_nothing(false, true, false);
+  stop_path_allocates_nothing(false, false, true);
 }
 
 // Through the loop thread, in both pacings: from submit() to the job coming back. The test
