@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "../engine/control/true_fl_params.hpp"
+#include "engine/control/complementary_filter.hpp"
 #include "engine/control/drive.hpp"
 #include "engine/control/fl_tvc_controller.hpp"
 #include "engine/io/simulated_plant.hpp"
@@ -44,12 +45,13 @@ std::vector<storage::Signal> run_signals() {
   const auto sp = control::make_fl_setpoints(a, mot.velocity, mot.displacement, dp);
   io::SimulatedPlant plant(pp, {true, 7});
   control::FlTvcController c(control::testing::true_fl(pp), control::FlTvcOptions{});
+  control::ComplementaryVelocityFilter velocity(pp.dt_s, 2.0);
   const std::size_t n = sp.size();
   std::vector<double> aref(n), acc(n), err(n), x(n), dpr(n), ysp(n), u(n);
   double last_dpress = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     const io::Measurements m = plant.read();
-    const double cmd = c.update(m, sp[i]);
+    const double cmd = c.update(m, velocity.update(m.x_m, m.a_m_s2), sp[i]);
     plant.write(cmd);
     plant.advance();
     const double dpress = m.p1_pa - m.p2_pa;
