@@ -13,8 +13,9 @@ namespace {
 constexpr std::size_t kD = sizeof(double);
 constexpr std::size_t kC = 2 * sizeof(double);  // std::complex<double>
 constexpr std::size_t kSetpoint = sizeof(control::Setpoint);
-/// Signals a prepared job records per cycle (rt::Job::prepare: 8 for either kind).
-constexpr std::size_t kRecorded = 8;
+/// Signals a prepared job records per cycle (rt::Job::prepare: 9 for either kind, the
+/// simulator's true acceleration included).
+constexpr std::size_t kRecorded = 9;
 /// Signals archived per run and columns of an identification record.
 constexpr std::size_t kArchived = 7;
 
@@ -36,11 +37,12 @@ std::size_t spectral_filter(std::size_t n, control::Variant v) {
   return fft(nf) + 3 * bins(nf) * kC + nf * kD + n * kD;
 }
 
-/// jobs::run_metrics over n recorded samples: a copy of a, then the integration for the peak
-/// velocity, then the band FFT of next_fast_size(n) with its input and spectrum.
+/// jobs::run_metrics over n recorded samples: the whole record's velocity (kept for the stop's
+/// figures) while a copy of a is integrated again for the tracking phase's peak velocity,
+/// then the band FFT of next_fast_size(n) with its input and spectrum.
 std::size_t metrics(std::size_t n) {
   const std::size_t nf = signal::next_fast_size(n);
-  return n * kD + std::max(integrate(n), nf * kD + fft(nf) + bins(nf) * kC);
+  return 2 * n * kD + std::max(integrate(n), nf * kD + fft(nf) + bins(nf) * kC);
 }
 
 /// signal::band_limited_random over n samples: FFT, spectrum, the returned samples.
@@ -58,11 +60,11 @@ struct Peak {
 
 }  // namespace
 
-std::size_t settle_cycles(const rt::InterlockLimits& limits, const rt::SettleParams& settle,
+std::size_t settle_cycles(const rt::InterlockLimits& limits, const rt::StopParams& stop,
                           double dt_s) {
   rt::Job j;
   j.limits = limits;
-  j.settle = settle;
+  j.stop = stop;
   return j.max_cycles(dt_s);  // no setpoints: what the loop may run past them
 }
 
@@ -70,7 +72,8 @@ std::size_t prepared_job_bytes(const rt::Job& job) {
   const auto& r = job.recording;
   std::size_t b = job.setpoints.capacity() * kSetpoint;
   for (const auto* v :
-       {&r.t, &r.aref, &r.a, &r.err, &r.x, &r.dp, &r.ysp, &r.u, &r.p1, &r.p2, &r.load_cell})
+       {&r.t, &r.aref, &r.a, &r.err, &r.x, &r.dp, &r.ysp, &r.u, &r.a_true, &r.p1, &r.p2,
+        &r.load_cell})
     b += v->capacity() * kD;
   return b;
 }

@@ -25,7 +25,7 @@ struct MemoryEstimate {
 /// Cycles the loop may run past the last setpoint (abort fade, centering, sensor ramps), which
 /// Job::prepare sizes the recording for: rt::Job::max_cycles minus the setpoints.
 [[nodiscard]] std::size_t settle_cycles(const rt::InterlockLimits& limits,
-                                        const rt::SettleParams& settle, double dt_s);
+                                        const rt::StopParams& stop, double dt_s);
 
 /// Bytes of the setpoints and recording buffers a prepared job holds (capacities).
 [[nodiscard]] std::size_t prepared_job_bytes(const rt::Job& job);

@@ -43,7 +43,7 @@ rt::InterlockLimits interlock_limits(const Config& cfg) {
 }
 
 std::size_t settle_cycles(const Config& cfg) {
-  return jobs::settle_cycles(interlock_limits(cfg), rt::SettleParams{}, cfg.plant.dt_s);
+  return jobs::settle_cycles(interlock_limits(cfg), rt::StopParams{}, cfg.plant.dt_s);
 }
 
 }  // namespace shakelab::server::lab

@@ -69,7 +69,7 @@ std::size_t peak_of(F f) {
   return delta;
 }
 
-std::size_t settle() { return settle_cycles(limits(), rt::SettleParams{}, params().dt_s); }
+std::size_t settle() { return settle_cycles(limits(), rt::StopParams{}, params().dt_s); }
 
 std::unique_ptr<rt::Job> run_on_plant(std::unique_ptr<rt::Job> job) {
   io::SimulatedPlant plant(params());
