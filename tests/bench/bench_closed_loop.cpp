@@ -1,54 +1,28 @@
-// One 20 s closed-loop run (FL + TVC, paper and improved variants) on the simulated plant: wall
-// time of the whole run (plant + controller, 200,000 cycles), and of the controller's update alone.
-// Goal (issue 4): a 20 s run under 30 ms. The drive comes from the analytical IF and the FL
-// uses the true hydraulic parameters: identification is not what is measured here.
+// One 20 s closed-loop run (FL + TVC, paper and improved variants) on the simulated plant: CPU
+// time of the whole run (plant + controller, 200,000 cycles), and of the controller's update
+// alone. Every configuration runs twice: with the plant of 830f2a4 (plant:0, the frozen
+// baseline of tests/engine/plant/baseline_plant.hpp) and with the engine's (plant:1); the
+// closing table gives both and their ratio.
+// Goals (issue 17): a 20 s run <= 18 ms noise off, <= 20 ms noise on, >= 1.5x the baseline.
+// The drive comes from the analytical IF and the FL uses the true hydraulic parameters:
+// identification is not what is measured here.
 #include <benchmark/benchmark.h>
 
-#include <complex>
 #include <string>
-#include <vector>
 
+#include "../engine/plant/baseline_plant.hpp"
+#include "bench_support.hpp"
 #include "engine/control/complementary_filter.hpp"
-#include "engine/control/drive.hpp"
-#include "engine/control/fl_tvc_controller.hpp"
-#include "../engine/control/true_fl_params.hpp"
+#include "closed_loop_setup.hpp"
 #include "engine/io/simulated_plant.hpp"
-#include "engine/plant/linear_model.hpp"
-#include "engine/signal/integration.hpp"
-#include "engine/signal/reference.hpp"
 
 namespace {
 using namespace shakelab;
 
-struct Setup {
-  plant::PlantParams pp;
-  std::vector<control::Setpoint> sp;
-  control::FlParams fl;
-  Setup() {
-    signal::RandomReferenceSpec rs;
-    const auto a = signal::random_reference(rs);
-    const auto mot = signal::integrate_band_limited(a, pp.dt_s, 0.5, 100.0);
-    sysid::FrequencyResponse r;
-    for (int k = 1; k <= 2000; ++k) r.freq_hz.push_back(0.05 * k);
-    r.frf = plant::force_rate_frf(pp, r.freq_hz);
-    for (auto h : r.frf) r.inv.push_back(1.0 / h);
-    const auto dp = control::fl_drive(a, pp.dt_s, r, control::DriveConvolution::kCircular);
-    sp = control::make_fl_setpoints(a, mot.velocity, mot.displacement, dp);
-    fl = control::testing::true_fl(pp);
-  }
-};
-
-const Setup& setup() {
-  static const Setup s;
-  return s;
-}
-
-void BM_ClosedLoop20s(benchmark::State& state) {
-  const Setup& s = setup();
-  io::SimulatedPlant plant(s.pp, {state.range(0) != 0, 7});
-  control::FlTvcOptions o;
-  o.variant = state.range(1) ? control::Variant::kImproved : control::Variant::kPaper;
-  control::FlTvcController c(s.fl, o);
+template <class Plant>
+void run_20s(benchmark::State& state, Plant& plant) {
+  const bench::ClosedLoopSetup& s = bench::closed_loop_setup();
+  control::FlTvcController c(s.fl, s.options(state.range(1) != 0));
   control::ComplementaryVelocityFilter velocity(s.pp.dt_s, 2.0);
   for (auto _ : state) {
     plant.reset();
@@ -63,16 +37,29 @@ void BM_ClosedLoop20s(benchmark::State& state) {
   }
   state.counters["cycles"] = static_cast<double>(s.sp.size());
   state.SetLabel(std::string(state.range(0) ? "noise on" : "noise off") +
-                 (state.range(1) ? ", improved" : ", paper"));
+                 (state.range(1) ? ", improved" : ", paper") +
+                 (state.range(2) ? "" : ", baseline plant"));
+}
+
+void BM_ClosedLoop20s(benchmark::State& state) {
+  const bench::ClosedLoopSetup& s = bench::closed_loop_setup();
+  const bool noise = state.range(0) != 0;
+  if (state.range(2) != 0) {
+    io::SimulatedPlant plant(s.pp, {noise, 7});
+    run_20s(state, plant);
+  } else {
+    plant::baseline::SimulatedPlant plant(s.pp, noise, 7);
+    run_20s(state, plant);
+  }
 }
 BENCHMARK(BM_ClosedLoop20s)
-    ->ArgsProduct({{0, 1}, {0, 1}})
-    ->ArgNames({"noise", "improved"})
+    ->ArgsProduct({{0, 1}, {0, 1}, {0, 1}})
+    ->ArgNames({"noise", "improved", "plant"})
     ->Unit(benchmark::kMillisecond);
 
 void BM_ControllerUpdate(benchmark::State& state) {
-  const Setup& s = setup();
-  control::FlTvcController c(s.fl, control::FlTvcOptions{});
+  const bench::ClosedLoopSetup& s = bench::closed_loop_setup();
+  control::FlTvcController c(s.fl, s.options(state.range(0) != 0));
   io::Measurements m;
   m.p1_pa = 15e6;
   m.p2_pa = 13e6;
@@ -82,9 +69,10 @@ void BM_ControllerUpdate(benchmark::State& state) {
     benchmark::DoNotOptimize(c.update(m, 0.01, s.sp[i]));
     i = (i + 1) % s.sp.size();
   }
+  state.SetLabel(state.range(0) ? "improved" : "paper");
 }
-BENCHMARK(BM_ControllerUpdate)->Unit(benchmark::kNanosecond);
+BENCHMARK(BM_ControllerUpdate)->Arg(0)->Arg(1)->Unit(benchmark::kNanosecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) { return shakelab::bench::run_main(argc, argv); }

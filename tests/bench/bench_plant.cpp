@@ -1,10 +1,14 @@
-// Plant step cost: ns per SimulatedPlant cycle (write + advance + read), and a whole 20 s run
-// (200,000 steps at dt = 1e-4 s) reported as simulated seconds per wall second. Noise on/off.
+// Plant step cost: ns per SimulatedPlant cycle (write + advance + read), a whole 20 s run
+// (200,000 steps at dt = 1e-4 s) reported as simulated seconds per second, and the pure step.
+// Noise on/off; each with the plant of 830f2a4 (plant:0, tests/engine/plant/baseline_plant.hpp)
+// and the engine's (plant:1), compared in the closing table.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <numbers>
 
+#include "../engine/plant/baseline_plant.hpp"
+#include "bench_support.hpp"
 #include "engine/io/simulated_plant.hpp"
 #include "engine/plant/dynamics.hpp"
 
@@ -12,6 +16,7 @@ namespace {
 
 using shakelab::io::NoiseSettings;
 using shakelab::io::SimulatedPlant;
+using BaselinePlant = shakelab::plant::baseline::SimulatedPlant;
 
 // A broadband-ish command: a few sines summing to ~0.3 V (cheap to evaluate: a recurrence).
 struct Command {
@@ -30,8 +35,8 @@ struct Command {
   }
 };
 
-void BM_PlantCycle(benchmark::State& state) {
-  SimulatedPlant plant(shakelab::plant::PlantParams{}, NoiseSettings{state.range(0) != 0, 1});
+template <class Plant>
+void plant_cycle(benchmark::State& state, Plant& plant) {
   Command cmd;
   long n = 0;
   for (auto _ : state) {
@@ -47,10 +52,21 @@ void BM_PlantCycle(benchmark::State& state) {
   }
   state.SetLabel(state.range(0) ? "noise on" : "noise off");
 }
-BENCHMARK(BM_PlantCycle)->Arg(0)->Arg(1);
 
-void BM_PlantRun20s(benchmark::State& state) {
-  SimulatedPlant plant(shakelab::plant::PlantParams{}, NoiseSettings{state.range(0) != 0, 1});
+void BM_PlantCycle(benchmark::State& state) {
+  const bool noise = state.range(0) != 0;
+  if (state.range(1) != 0) {
+    SimulatedPlant plant(shakelab::plant::PlantParams{}, NoiseSettings{noise, 1});
+    plant_cycle(state, plant);
+  } else {
+    BaselinePlant plant(shakelab::plant::PlantParams{}, noise, 1);
+    plant_cycle(state, plant);
+  }
+}
+BENCHMARK(BM_PlantCycle)->ArgsProduct({{0, 1}, {0, 1}})->ArgNames({"noise", "plant"});
+
+template <class Plant>
+void plant_run(benchmark::State& state, Plant& plant) {
   constexpr int kSteps = 200000;
   for (auto _ : state) {
     plant.reset();
@@ -63,31 +79,54 @@ void BM_PlantRun20s(benchmark::State& state) {
     }
     benchmark::DoNotOptimize(sink);
   }
-  // items = simulated seconds: items_per_second is simulated seconds per wall second.
+  // items = simulated seconds: items_per_second is simulated seconds per second.
   state.SetItemsProcessed(state.iterations() * 20);
   state.counters["ns_per_step"] =
       benchmark::Counter(static_cast<double>(state.iterations()) * kSteps * 1e-9,
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.SetLabel(state.range(0) ? "noise on" : "noise off");
 }
-BENCHMARK(BM_PlantRun20s)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
+void BM_PlantRun20s(benchmark::State& state) {
+  const bool noise = state.range(0) != 0;
+  if (state.range(1) != 0) {
+    SimulatedPlant plant(shakelab::plant::PlantParams{}, NoiseSettings{noise, 1});
+    plant_run(state, plant);
+  } else {
+    BaselinePlant plant(shakelab::plant::PlantParams{}, noise, 1);
+    plant_run(state, plant);
+  }
+}
+BENCHMARK(BM_PlantRun20s)
+    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->ArgNames({"noise", "plant"})
+    ->Unit(benchmark::kMillisecond);
+
+// The pure physics step with the FSAL derivative, as SimulatedPlant::advance() calls it.
 void BM_PureStep(benchmark::State& state) {
-  const auto m = shakelab::plant::make_plant_model(shakelab::plant::PlantParams{});
-  auto s = shakelab::plant::rest_state(m);
+  namespace pl = shakelab::plant;
+  const auto m = pl::make_plant_model(pl::PlantParams{});
+  auto s = pl::rest_state(m);
+  auto d = pl::baseline::derivative(m, s, 0.0);
+  const bool engine = state.range(0) != 0;
   Command cmd;
   long n = 0;
   for (auto _ : state) {
-    shakelab::plant::step(m, s, cmd.next());
+    if (engine) {
+      pl::step(m, s, cmd.next(), d);
+    } else {
+      pl::baseline::step(m, s, cmd.next(), d);
+    }
     benchmark::DoNotOptimize(s);
     if (++n == 150000) {
-      s = shakelab::plant::rest_state(m);
+      s = pl::rest_state(m);
+      d = pl::baseline::derivative(m, s, 0.0);
       n = 0;
     }
   }
 }
-BENCHMARK(BM_PureStep);
+BENCHMARK(BM_PureStep)->Arg(0)->Arg(1)->ArgName("plant");
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) { return shakelab::bench::run_main(argc, argv); }
