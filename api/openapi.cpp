@@ -424,6 +424,15 @@ json schemas() {
   s["SpecList"] = list_of("SpecResource");
   s["IdentificationList"] = list_of("Identification");
   s["RunList"] = list_of("Run");
+  s["Token"] = object({{"id", {{"type", "integer"}}},
+                       {"name", {{"type", "string"}}},
+                       {"role", str_enum({"viewer", "operator", "engineer"}, "")},
+                       {"created_at", {{"type", "string"}, {"format", "date-time"}}},
+                       {"last_used_at", nullable({{"type", "string"}, {"format", "date-time"}})},
+                       {"revoked_at", nullable({{"type", "string"}, {"format", "date-time"}})},
+                       {"active", {{"type", "boolean"}}}},
+                      {"id", "name", "role", "created_at", "active"}, false);
+  s["TokenList"] = list_of("Token");
   return s;
 }
 
@@ -770,6 +779,37 @@ std::vector<Op> operations() {
                                "decimated sample rate"),
                    query_param("token", {{"type", "string"}}, "bearer token for browsers")});
   ops.push_back(ws);
+  Op list_tokens{"get",
+                 "/api/v1/tokens",
+                 "API tokens: names, roles, created and last-used times, never their values",
+                 "engineer",
+                 nullptr,
+                 false,
+                 {{200, json_response("page", ref("TokenList"))}},
+                 {401, 403, 422}};
+  list_tokens.parameters = paging_params();
+  ops.push_back(list_tokens);
+  Op get_token{"get",
+               "/api/v1/tokens/{id}",
+               "one API token",
+               "engineer",
+               nullptr,
+               false,
+               {{200, json_response("token", ref("Token"))}},
+               {401, 403, 404}};
+  get_token.parameters = json::array({id_param()});
+  ops.push_back(get_token);
+  Op revoke_token{"delete",
+                  "/api/v1/tokens/{id}",
+                  "revoke a token at once; 409 when already revoked or the last active "
+                  "engineer token",
+                  "engineer",
+                  nullptr,
+                  false,
+                  {{200, json_response("revoked", ref("Token"))}},
+                  {401, 403, 404, 409}};
+  revoke_token.parameters = json::array({id_param()});
+  ops.push_back(revoke_token);
   return ops;
 }
 

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
       "  shakelab serve --port 9090 --data-dir /tmp/lab --pace realtime --log-level debug\n"
       "  shakelab reproduce --out out/reproduce --seeds 3\n"
       "  shakelab token create --role operator --name campaign-bot --data-dir data\n"
+      "  shakelab token list --data-dir data\n"
       "  shakelab archive prune --older-than 365 --keep-approved\n"
       "  shakelab archive check --full\n"
       "  shakelab archive copy --from sqlite:///srv/lab/shakelab.db --to "
@@ -37,6 +38,9 @@ int main(int argc, char** argv) {
   s->add_option("--data-dir", serve.data_dir, "Directory for shakelab.db and engineer.token");
   s->add_option("--log-level", serve.log_level, "trace|debug|info|warn|error|off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
+  s->add_option("--log-format", serve.log_format,
+                "text | json (one JSON object per line, for log collectors)")
+      ->check(CLI::IsMember({"text", "json"}));
   s->add_option("--pace", serve.pace, "fast (simulated time only) | realtime (10 kHz wall clock)")
       ->check(CLI::IsMember({"fast", "realtime"}));
   s->add_option("--archive", serve.archive,
@@ -73,6 +77,20 @@ int main(int argc, char** argv) {
       "Examples:\n  shakelab token create --role operator --name campaign-bot\n"
       "  shakelab token create --role engineer --name alice "
       "--archive postgresql://shakelab@db.lab:5432/shakelab");
+  auto* tl = t->add_subcommand(
+      "list", "List the tokens (names, roles, created, last used, revoked), never their values.");
+  tl->add_option("--data-dir", tok.data_dir, "Data directory of the server (default: data)");
+  tl->add_option("--config", tok.config_file, "Configuration file giving the data directory");
+  tl->add_option("--archive", tok.archive, "Archive URL (sqlite:///PATH or postgresql://...)");
+  auto* tr =
+      t->add_subcommand("revoke", "Revoke a token at once (not the last active engineer token).");
+  tr->add_option("id", tok.id, "Token id (from token list)")
+      ->required()
+      ->check(CLI::PositiveNumber);
+  tr->add_option("--data-dir", tok.data_dir, "Data directory of the server (default: data)");
+  tr->add_option("--config", tok.config_file, "Configuration file giving the data directory");
+  tr->add_option("--archive", tok.archive, "Archive URL (sqlite:///PATH or postgresql://...)");
+  tr->footer("Example:\n  shakelab token list && shakelab token revoke 3");
 
   ArchiveOptions arc;
   auto* ar = app.add_subcommand("archive", "Retention and migration of the archive.");
@@ -125,7 +143,9 @@ int main(int argc, char** argv) {
   try {
     if (app.got_subcommand("serve")) return run_serve(serve);
     if (app.got_subcommand("reproduce")) return reproduce();
-    if (app.got_subcommand("token")) return run_token_create(tok);
+    if (tc->parsed()) return run_token_create(tok);
+    if (tl->parsed()) return run_token_list(tok);
+    if (tr->parsed()) return run_token_revoke(tok);
     if (ap->parsed()) return run_archive_prune(arc);
     if (acp->parsed()) return run_archive_copy(arc);
     if (ack->parsed()) return run_archive_check(arc);

@@ -16,7 +16,8 @@ std::vector<TokenRecord> read_tokens(Statement& s) {
   std::vector<TokenRecord> out;
   while (s.step()) {
     out.push_back({s.column_int64(0), s.column_text(1), parse_role(s.column_text(2)),
-                   s.column_text(3), s.column_text(4), s.column_optional_text(5)});
+                   s.column_text(3), s.column_text(4), s.column_optional_text(5),
+                   s.column_optional_text(6)});
   }
   return out;
 }
@@ -41,7 +42,8 @@ std::int64_t TokenRepository::insert(const NewToken& token) {
 std::vector<TokenRecord> TokenRepository::list() {
   auto lock = db_.lock();
   auto s = db_.prepare(
-      "SELECT id, name, role, hash, created_at, revoked_at FROM api_tokens ORDER BY id");
+      "SELECT id, name, role, hash, created_at, revoked_at, last_used_at FROM api_tokens ORDER BY "
+      "id");
   return read_tokens(s);
 }
 
@@ -52,7 +54,7 @@ std::vector<TokenRecord> TokenRepository::find_candidates(std::string_view hash_
   auto lock = db_.lock();
   // substr rather than LIKE/GLOB: the prefix is hex, but no pattern semantics are wanted.
   auto s = db_.prepare(
-      "SELECT id, name, role, hash, created_at, revoked_at FROM api_tokens "
+      "SELECT id, name, role, hash, created_at, revoked_at, last_used_at FROM api_tokens "
       "WHERE revoked_at IS NULL AND substr(hash, 1, length(?1)) = ?1 ORDER BY id");
   s.bind(1, hash_prefix);
   return read_tokens(s);
@@ -70,6 +72,24 @@ bool TokenRepository::revoke(std::int64_t id, const std::string& revoked_at) {
   auto s = db_.prepare("UPDATE api_tokens SET revoked_at = ? WHERE id = ? AND revoked_at IS NULL");
   s.bind(1, revoked_at).bind(2, id).run();
   return db_.changes() > 0;
+}
+
+bool TokenRepository::touch(std::int64_t id, const std::string& at) {
+  auto lock = db_.lock();
+  auto s = db_.prepare("UPDATE api_tokens SET last_used_at = ? WHERE id = ?");
+  s.bind(1, at).bind(2, id).run();
+  return db_.changes() > 0;
+}
+
+std::optional<TokenRecord> TokenRepository::find(std::int64_t id) {
+  auto lock = db_.lock();
+  auto s = db_.prepare(
+      "SELECT id, name, role, hash, created_at, revoked_at, last_used_at FROM api_tokens "
+      "WHERE id = ?");
+  s.bind(1, id);
+  auto found = read_tokens(s);
+  if (found.empty()) return std::nullopt;
+  return found.front();
 }
 
 }  // namespace shakelab::storage

@@ -28,6 +28,7 @@ struct TokenRecord {
   std::string hash_hex;
   std::string created_at;
   std::optional<std::string> revoked_at;
+  std::optional<std::string> last_used_at;  ///< RFC 3339; null when never used
 };
 
 class TokenRepository {
@@ -46,6 +47,10 @@ class TokenRepository {
   std::int64_t count_active();
   /// Marks a token revoked; false when it does not exist or was already revoked.
   bool revoke(std::int64_t id, const std::string& revoked_at);
+  /// Records that a token was used at `at`; false when it does not exist.
+  bool touch(std::int64_t id, const std::string& at);
+  /// The token with this id, revoked or not.
+  std::optional<TokenRecord> find(std::int64_t id);
 
  private:
   Database& db_;

@@ -1,5 +1,6 @@
 #pragma once
 /// @file The subcommands of the `shakelab` binary.
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
@@ -16,6 +17,7 @@ struct ServeOptions {
   std::optional<int> port;
   std::optional<std::string> data_dir;
   std::optional<std::string> log_level;
+  std::optional<std::string> log_format;
   std::optional<std::string> pace;
   std::optional<std::string> archive;     ///< overrides server.archive
   std::optional<std::string> table_name;  ///< overrides table.name
@@ -29,6 +31,7 @@ struct TokenOptions {
   std::string config_file;
   std::optional<std::string> archive;     ///< overrides server.archive
   std::optional<std::string> table_name;  ///< overrides table.name (the audit entry's table)
+  std::int64_t id = 0;  ///< revoke
 };
 
 struct ArchiveOptions {
@@ -53,6 +56,9 @@ std::function<int()> add_reproduce_subcommand(CLI::App& app);
 
 int run_serve(const ServeOptions& opts);
 int run_token_create(const TokenOptions& opts);
+int run_token_list(const TokenOptions& opts);
+/// Exit 3: no such token; 4: already revoked, or the last active engineer token.
+int run_token_revoke(const TokenOptions& opts);
 int run_archive_prune(const ArchiveOptions& opts);
 int run_archive_copy(const ArchiveOptions& opts);
 int run_archive_check(const ArchiveOptions& opts);

@@ -23,7 +23,9 @@
 #include "server/http/routes.hpp"
 #include "server/http/static_files.hpp"
 #include "server/lab/lab.hpp"
+#include "server/auth/token_admin.hpp"
 #include "server/auth/tokens.hpp"
+#include "server/http/token_routes.hpp"
 #include "server/telemetry/hub.hpp"
 #include "server/telemetry/websocket_session.hpp"
 #include "storage/archive.hpp"
@@ -37,6 +39,7 @@ struct Service::Impl {
   Config cfg;
   net::io_context ioc;
   std::unique_ptr<storage::Archive> archive;
+  std::unique_ptr<TokenAdmin> tokens;
   std::unique_ptr<telemetry::Hub> hub;
   PlantParts plant;
   std::unique_ptr<rt::Loop> loop;
@@ -48,30 +51,12 @@ struct Service::Impl {
   std::string db_path;
   std::string web_root;
 
-  http::Caller authenticate(const std::string& token) const;
   void audit(const http::RequestContext& c, const http::Response& res);
   /// server.allowed_origins with "self" expanded to the server's own origin(s).
   std::vector<std::string> allowed_origins() const;
   void upgrade(boost::beast::tcp_stream&& stream, http::Request&& req, const std::string& remote,
                http::ConnectionTicket ticket);
 };
-
-http::Caller Service::Impl::authenticate(const std::string& token) const {
-  const std::string h = hash_token(token);
-  http::Caller who;
-  // Every active token is compared in full, in constant time, so the time taken says nothing
-  // about how much of a guess was right.
-  for (const auto& t : archive->tokens().find_candidates()) {
-    if (constant_time_equal(t.hash_hex, h)) {
-      who.name = t.name;
-      who.token_id = t.id;
-      who.role = t.role == storage::Role::kEngineer   ? http::Role::kEngineer
-                 : t.role == storage::Role::kOperator ? http::Role::kOperator
-                                                      : http::Role::kViewer;
-    }
-  }
-  return who;
-}
 
 namespace {
 
@@ -299,7 +284,8 @@ void Service::start() {
   m.web_root = m.cfg.server.web_root.empty()
                    ? (fs::path(SHAKELAB_SOURCE_DIR) / "clients" / "web").string()
                    : m.cfg.server.web_root;
-  m.router->set_authenticator([&m](const std::string& t) { return m.authenticate(t); });
+  m.tokens = std::make_unique<TokenAdmin>(*m.archive);
+  m.router->set_authenticator([&m](const std::string& t) { return m.tokens->authenticate(t); });
   m.router->set_observer([&m](const http::RequestContext& c, const http::Response& res) {
     const std::string method(c.req.method_string());
     m.metrics.count(method, c.route, res.result_int());
@@ -309,6 +295,7 @@ void Service::start() {
     return http::serve_static(m.web_root, c, out);
   });
   http::register_routes(*m.router, *m.lab, m.metrics, m.cfg.server.body_limit_bytes, *m.archive);
+  http::register_token_routes(*m.router, *m.tokens);
 
   const auto priv = m.lab->start();
   if (m.cfg.server.pace == "realtime") {

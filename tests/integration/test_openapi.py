@@ -37,7 +37,7 @@ def test_document_is_openapi_3(doc):
 
 
 def test_routes_in_source_equal_documented_routes(doc):
-    src = (REPO / "server" / "http" / "routes.cpp").read_text() + \
+    src = "".join(f.read_text() for f in (REPO / "server" / "http").glob("*routes.cpp")) + \
         (REPO / "server" / "export" / "archive_routes.cpp").read_text()
     in_source = set(re.findall(r'r\.add\(\s*"([A-Z]+)",\s*"([^"]+)"', src))
     assert len(in_source) >= 15  # the regex really found the route table

@@ -47,6 +47,22 @@ TEST_P(TokenRepositoryTest, InsertListFindRevoke) {
   EXPECT_EQ(tokens.list()[1].revoked_at, "t2");
 }
 
+TEST_P(TokenRepositoryTest, LastUseIsRecordedAndFoundById) {
+  Archive archive(private_url());
+  auto& tokens = archive.tokens();
+  const auto id = tokens.insert({"bot", Role::kOperator, hash_of('c'), "t0"});
+  ASSERT_TRUE(tokens.find(id).has_value());
+  EXPECT_FALSE(tokens.find(id)->last_used_at.has_value());
+  EXPECT_TRUE(tokens.touch(id, "2026-12-15T09:00:00.000Z"));
+  EXPECT_EQ(tokens.find(id)->last_used_at, "2026-12-15T09:00:00.000Z");
+  EXPECT_EQ(tokens.list()[0].last_used_at, "2026-12-15T09:00:00.000Z");
+  EXPECT_EQ(tokens.find_candidates()[0].last_used_at, "2026-12-15T09:00:00.000Z");
+  EXPECT_FALSE(tokens.touch(id + 1, "t"));
+  EXPECT_FALSE(tokens.find(id + 1).has_value());
+  EXPECT_TRUE(tokens.revoke(id, "t1"));
+  EXPECT_EQ(tokens.find(id)->revoked_at, "t1");  // still found: listings show revoked tokens
+}
+
 TEST_P(TokenRepositoryTest, RejectsBadAndDuplicateHashes) {
   Archive archive(private_url());
   auto& tokens = archive.tokens();
