@@ -186,8 +186,12 @@ IdentificationRecord IdentificationRepository::approve(std::int64_t id,
   db_.lock_key("approve:" + table_);
   const auto status = own_status(id);
   if (status != IdentificationStatus::kCompleted) {
+    const bool pending = status == IdentificationStatus::kQueued ||
+                         status == IdentificationStatus::kRunning;
     throw Conflict(id_text(id) + " is " + std::string(to_string(status)) +
-                   ", only a completed identification can be approved");
+                   (pending ? " and can be approved once it has completed; wait for its status "
+                              "to be completed"
+                            : "; only a completed identification can be approved"));
   }
   if (approved_id() != id) {
     {

@@ -11,6 +11,7 @@
 #include <boost/asio/signal_set.hpp>
 
 #include "server/app/commands.hpp"
+#include "server/app/logging.hpp"
 #include "server/app/service.hpp"
 #include "server/config/config.hpp"
 #include "storage/records.hpp"
@@ -29,6 +30,7 @@ int run_serve(const ServeOptions& o) {
   if (o.bind) cfg.server.bind = *o.bind;
   if (o.port) cfg.server.port = *o.port;
   if (o.log_level) cfg.server.log_level = *o.log_level;
+  if (o.log_format) cfg.server.log_format = *o.log_format;
   if (o.pace) cfg.server.pace = *o.pace;
   if (o.archive) cfg.server.archive = *o.archive;
   if (o.table_name) {
@@ -37,8 +39,7 @@ int run_serve(const ServeOptions& o) {
   }
   validate_config(cfg);
 
-  spdlog::set_level(spdlog::level::from_str(cfg.server.log_level));
-  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");
+  configure_logging(cfg.server.log_level, cfg.server.log_format);
 
   boost::system::error_code ec;
   const auto addr = boost::asio::ip::make_address(cfg.server.bind, ec);
@@ -57,8 +58,23 @@ int run_serve(const ServeOptions& o) {
                SHAKELAB_VERSION, cfg.source_file.empty() ? "(defaults)" : cfg.source_file,
                cfg.server.bind, port, service.database_path(), service.plant_kind(),
                cfg.server.pace);
-  std::cout << "ShakeLab listening on http://" << cfg.server.bind << ":" << port
-            << "  (database: " << service.database_path() << ")" << std::endl;
+  // What a new user needs next: where to point a client and the token that lets them in. In
+  // JSON log mode stdout carries only JSON lines, so the same goes to the log instead.
+  const auto token_file = std::filesystem::absolute(cfg.server.data_dir) / "engineer.token";
+  const bool have_token_file = std::filesystem::exists(token_file);
+  if (cfg.server.log_format == "json") {
+    if (have_token_file) spdlog::info("engineer token file {}", token_file.string());
+  } else {
+    std::cout << "ShakeLab listening on http://" << cfg.server.bind << ":" << port
+              << "  (database: " << service.database_path() << ")" << std::endl;
+    if (have_token_file)
+      std::cout << "Engineer token: " << token_file.string() << "  (export SHAKELAB_TOKEN=$(cat "
+                << token_file.string() << "))" << std::endl;
+    else
+      std::cout << "Tokens: this archive already has some; make one with `shakelab token "
+                   "create --role engineer --name NAME`"
+                << std::endl;
+  }
 
   boost::asio::io_context sig_ioc;
   boost::asio::signal_set signals(sig_ioc, SIGINT, SIGTERM);

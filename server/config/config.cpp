@@ -122,6 +122,7 @@ void read_server(Section s, ServerSettings& c) {
   s.get("data_dir", c.data_dir);
   s.get("archive", c.archive);
   s.get("log_level", c.log_level);
+  s.get("log_format", c.log_format);
   s.get("pace", c.pace);
   s.get("body_limit_bytes", c.body_limit_bytes);
   s.get("request_timeout_s", c.request_timeout_s);
@@ -138,6 +139,8 @@ void read_server(Section s, ServerSettings& c) {
   if (c.pace != "fast" && c.pace != "realtime") s.fail(s.name("pace"), "expected fast or realtime");
   static const std::set<std::string> levels{"trace", "debug", "info", "warn", "error", "off"};
   if (!levels.count(c.log_level)) s.fail(s.name("log_level"), "unknown level " + c.log_level);
+  if (c.log_format != "text" && c.log_format != "json")
+    s.fail(s.name("log_format"), "expected text or json");
   if (c.body_limit_bytes < 1024) s.fail(s.name("body_limit_bytes"), "must be at least 1024");
   if (!(c.request_timeout_s > 0 && c.request_timeout_s <= 3600))
     s.fail(s.name("request_timeout_s"), "must be in (0, 3600] s");

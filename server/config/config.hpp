@@ -19,6 +19,7 @@ struct ServerSettings {
   /// postgresql://USER@HOST:PORT/DB (password from PGPASSFILE / ~/.pgpass, never here).
   std::string archive;
   std::string log_level = "info";
+  std::string log_format = "text";  ///< text | json (one object per line)
   std::string pace = "fast";  ///< fast | realtime
   std::size_t body_limit_bytes = 32u << 20;
   double request_timeout_s = 30.0;

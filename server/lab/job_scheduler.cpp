@@ -1,6 +1,7 @@
 #include "server/lab/job_scheduler.hpp"
 
 #include <algorithm>
+#include <chrono>
 
 #include <spdlog/spdlog.h>
 
@@ -156,6 +157,8 @@ void JobScheduler::worker_main() {
 void JobScheduler::run_one(const JobTicket& t) {
   Control control(*this);
   JobEnd end;
+  const auto started = std::chrono::steady_clock::now();
+  spdlog::info("job start: {} {}", rt::to_string(t.kind), t.id);
   try {
     end = work_(t, control);
   } catch (const std::exception& e) {
@@ -172,6 +175,15 @@ void JobScheduler::run_one(const JobTicket& t) {
   // not say why (it failed after the trip), the table is in fault all the same.
   if (!end.fault && loop_.state() == rt::LoopState::kFault)
     end.fault = Fault{"unknown", "the loop is in fault", storage::now_rfc3339()};
+  // One line per job a lab can grep or collect: what, which, how long, how it ended and why.
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  if (end.fault)
+    spdlog::warn("job end: {} {} {} after {:.3f} s wall; interlock {}: {}", rt::to_string(t.kind),
+                 t.id, end.status, wall_s, end.fault->reason, end.fault->detail);
+  else
+    spdlog::info("job end: {} {} {} after {:.3f} s wall", rt::to_string(t.kind), t.id, end.status,
+                 wall_s);
   std::lock_guard lk(mu_);
   if (end.fault) fault_ = end.fault;
   counts_[std::string(rt::to_string(t.kind)) + "|" + end.status]++;

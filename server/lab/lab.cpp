@@ -139,8 +139,7 @@ json Lab::approve(std::int64_t id, const http::Caller& who) {
   } catch (const storage::NotFound&) {
     throw api::not_found("identification " + std::to_string(id) + " does not exist");
   } catch (const storage::Conflict& e) {
-    throw api::conflict("only a completed identification can be approved: " +
-                        std::string(e.what()));
+    throw api::conflict(e.what());
   }
   return views_.identification(id);
 }

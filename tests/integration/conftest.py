@@ -48,7 +48,8 @@ def binary() -> Path:
 class Server:
     """One running `shakelab serve` process and a small client bound to it."""
 
-    def __init__(self, data_dir: Path, config: dict | None = None, pace: str = "fast"):
+    def __init__(self, data_dir: Path, config: dict | None = None, pace: str = "fast",
+                 log_level: str = "warn"):
         self.data_dir = Path(data_dir)
         self.data_dir.mkdir(parents=True, exist_ok=True)
         self.config_file = None
@@ -56,6 +57,7 @@ class Server:
             self.config_file = self.data_dir / "test-config.json"
             self.config_file.write_text(json.dumps(config))
         self.pace = pace
+        self.log_level = log_level
         self.proc = None
         self.port = None
         self.tokens = {}
@@ -66,7 +68,7 @@ class Server:
         if port_file.exists():
             port_file.unlink()
         args = [str(binary()), "serve", "--port", "0", "--port-file", str(port_file),
-                "--data-dir", str(self.data_dir), "--pace", self.pace, "--log-level", "warn"]
+                "--data-dir", str(self.data_dir), "--pace", self.pace, "--log-level", self.log_level]
         if self.config_file:
             args += ["--config", str(self.config_file)]
         self.log = open(self.data_dir / "server.log", "ab")
@@ -197,8 +199,8 @@ def make_server(tmp_path):
     """Factory of servers stopped at the end of the test: make_server(config=..., subdir=...)."""
     started = []
 
-    def make(config=None, subdir="data", pace="fast"):
-        s = Server(tmp_path / subdir, config=config, pace=pace).start()
+    def make(config=None, subdir="data", pace="fast", log_level="warn"):
+        s = Server(tmp_path / subdir, config=config, pace=pace, log_level=log_level).start()
         started.append(s)
         return s
 
