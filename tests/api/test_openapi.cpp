@@ -57,6 +57,9 @@ TEST(OpenApi, EveryContractRouteIsDocumentedWithResponses) {
       {"GET", "/api/v1/identifications/{id}/export"},
       {"GET", "/api/v1/tables"},
       {"GET", "/api/v1/telemetry"},
+      {"GET", "/api/v1/tokens"},
+      {"GET", "/api/v1/tokens/{id}"},
+      {"DELETE", "/api/v1/tokens/{id}"},
   };
   const auto routes = documented_routes();
   const std::set<std::pair<std::string, std::string>> got(routes.begin(), routes.end());
