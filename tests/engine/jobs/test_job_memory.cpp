@@ -112,14 +112,15 @@ TEST(JobMemory, PreparedRunJobToTheByte) {
   }
 }
 
-// The stated peak must cover the measured one and not overstate it by much: 0.95 .. 1.35 of
+// The stated peak must cover the measured one and not overstate it by much: 0.95 .. 1.5 of
 // the measured high-water mark (the allocator keeps some freed memory resident, FFTW rounds
-// its buffers; both are inside the margin).
+// its buffers; and the recording reserves room for the longest planned stop, which the budget
+// must count but a run that is not stopped never makes resident).
 void expect_close(std::size_t stated, std::size_t measured, const char* what) {
   std::printf("%s: stated %zu B, measured %zu B (ratio %.3f)\n", what, stated, measured,
               static_cast<double>(stated) / static_cast<double>(measured));
   EXPECT_GE(static_cast<double>(stated), 0.95 * static_cast<double>(measured)) << what;
-  EXPECT_LE(static_cast<double>(stated), 1.35 * static_cast<double>(measured)) << what;
+  EXPECT_LE(static_cast<double>(stated), 1.5 * static_cast<double>(measured)) << what;
 }
 
 TEST(JobMemory, IdentificationPeakMatchesTheProcess) {
