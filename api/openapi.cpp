@@ -337,8 +337,43 @@ json schemas() {
               {"reference_peak_accel_m_s2", num("")},
               {"duration_s", num("")},
               {"band_rms_error_m_s2", {{"type", "array"}, {"items", ref("BandError")}}},
-              {"acceptance_passed", nullable({{"type", "boolean"}})}},
+              {"acceptance_passed",
+               nullable({{"type", "boolean"},
+                         {"description", "true only for a completed run meeting every criterion"}})},
+              {"acceptance", ref("Verdict")},
+              {"record", ref("RecordMetrics")},
+              {"stop", nullable(ref("StopMetrics"))}},
              {"accel_error_rms_m_s2"}, false);
+  s["Verdict"] = object({{"passed", nullable({{"type", "boolean"}})},
+                         {"reasons", {{"type", "array"}, {"items", {{"type", "string"}}}}}},
+                        {"passed", "reasons"}, false);
+  s["RecordMetrics"] = object({{"duration_s", num("whole record, stop included")},
+                               {"peak_accel_m_s2", nullable(num("measured"))},
+                               {"peak_accel_true_m_s2", nullable(num("simulator's truth"))},
+                               {"peak_displacement_m", nullable(num(""))},
+                               {"peak_velocity_m_s", nullable(num(""))},
+                               {"valve_saturated_s", num("")}},
+                              {}, false);
+  s["StopMetrics"] = object(
+      {{"reason", {{"type", "string"}}},
+       {"detail", {{"type", "string"}}},
+       {"started_s", num("plant time of the trip")},
+       {"duration_s", num("")},
+       {"peak_accel_m_s2", nullable(num("peak |a| over the stop, faded reference included"))},
+       {"peak_accel_true_m_s2", nullable(num(""))},
+       {"peak_stop_accel_m_s2", nullable(num("peak |a - faded aref|: what the stop added"))},
+       {"peak_stop_accel_true_m_s2", nullable(num(""))},
+       {"peak_velocity_m_s", nullable(num(""))},
+       {"final_displacement_m", nullable(num(""))},
+       {"valve_saturated_s", num("")},
+       {"planned_decel_m_s2", num("")},
+       {"fit", {{"type", "string"}}},
+       {"mode", {{"type", "string"}}},
+       {"above_limit", {{"type", "boolean"}}},
+       {"settled", {{"type", "boolean"}}}},
+      {"reason", "started_s", "duration_s", "peak_accel_m_s2", "peak_velocity_m_s",
+       "final_displacement_m", "valve_saturated_s"},
+      false);
   s["Run"] = object(
       {{"id", {{"type", "integer"}}},
        {"status",
@@ -354,7 +389,8 @@ json schemas() {
        {"progress", num_range("", 0, false, 1)},
        {"metrics", nullable(ref("RunMetrics"))},
        {"abort_reason", nullable(str_enum({"stroke", "velocity", "pressure", "saturation",
-                                           "rms_error", "sensor", "deadline", "operator"},
+                                           "rms_error", "sensor", "deadline", "operator", "io",
+                                           "shutdown"},
                                           ""))},
        {"abort_detail", nullable({{"type", "string"}})},
        {"abort_time_s", nullable(num(""))},
@@ -641,6 +677,17 @@ std::vector<Op> operations() {
              {401, 403, 404, 409, 500}};
   approve.parameters = json::array({id_param()});
   ops.push_back(approve);
+  Op abort_ident{"post",
+                 "/api/v1/identifications/{id}/abort",
+                 "abort a queued or running identification (planned stop; it ends failed with "
+                 "error \"aborted by operator ...\", nothing of it is kept)",
+                 "operator",
+                 nullptr,
+                 false,
+                 {{202, json_response("aborting", ref("Identification"))}},
+                 {401, 403, 404, 409, 500}};
+  abort_ident.parameters = json::array({id_param()});
+  ops.push_back(abort_ident);
   ops.push_back({"post",
                  "/api/v1/runs",
                  "run a specification (409: table busy or in fault, no approved identification, "

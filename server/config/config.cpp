@@ -4,6 +4,7 @@
 
 #include "engine/plant/plant_state.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -268,8 +269,11 @@ void read_interlocks(Section s, InterlockSettings& c) {
   s.get("frozen_cycles", c.frozen_cycles);
   s.get("deadline_miss_cycles", c.deadline_miss_cycles);
   s.get("abort_fade_s", c.abort_fade_s);
+  s.get("stop_accel_limit_m_s2", c.stop_accel_limit_m_s2);
   s.finish();
   if (!(c.stroke_limit_m > 0)) s.fail(s.name("stroke_limit_m"), "must be > 0");
+  if (!(c.stop_accel_limit_m_s2 > 0) || !std::isfinite(c.stop_accel_limit_m_s2))
+    s.fail(s.name("stop_accel_limit_m_s2"), "must be finite and > 0");
   if (!(c.abort_fade_s > 0)) s.fail(s.name("abort_fade_s"), "must be > 0");
 }
 

@@ -59,6 +59,8 @@ struct InterlockSettings {
   int frozen_cycles = 2000;
   int deadline_miss_cycles = 100;
   double abort_fade_s = 0.5;
+  /// Peak deceleration of a planned stop whenever the remaining stroke allows it (issue 12).
+  double stop_accel_limit_m_s2 = 5.0;
 };
 
 struct TelemetrySettings {

@@ -39,6 +39,7 @@ rt::InterlockLimits interlock_limits(const Config& cfg) {
   l.frozen_cycles = c.frozen_cycles;
   l.deadline_miss_cycles = c.deadline_miss_cycles;
   l.abort_fade_s = c.abort_fade_s;
+  l.stop_accel_limit_m_s2 = c.stop_accel_limit_m_s2;
   return l;
 }
 

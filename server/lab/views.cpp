@@ -1,5 +1,7 @@
 #include "server/lab/views.hpp"
 
+#include "api/run_outcome.hpp"
+
 #include <sstream>
 
 #include "api/problem.hpp"
@@ -62,6 +64,10 @@ json run_json(const storage::RunRecord& rec) {
   v.progress = finished ? 1.0 : 0.0;
   json j = api::to_json(v);
   if (rec.metrics) j["metrics"] = json::parse(*rec.metrics);
+  // A run that did not complete never passes, whatever an older record says (issue 12).
+  if (finished && rec.status != storage::RunStatus::kCompleted && j["metrics"].is_object())
+    api::never_passes(j["metrics"], v.status + (rec.abort_detail ? ": " + *rec.abort_detail
+                                                 : rec.error ? ": " + *rec.error : ""));
   j["table_name"] = rec.table_name;
   j["signals_deleted_at"] = rec.signals_deleted_at ? json(*rec.signals_deleted_at) : json();
   return j;

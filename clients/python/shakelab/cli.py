@@ -16,7 +16,7 @@ from pathlib import Path
 from . import uff
 from .client import DEFAULT_SIGNALS, Client
 from .errors import ProblemError, ShakeLabError
-from .helpers import acceptance_threshold, spec_at_level
+from .helpers import acceptance_threshold, run_verdict, spec_at_level
 
 EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_JOB_FAILED = 0, 1, 2, 3
 
@@ -205,9 +205,8 @@ def cmd_approve(c: Client, a):
 
 def _run_line(r: dict) -> str:
     m = r.get("metrics") or {}
-    passed = m.get("acceptance_passed")
-    verdict = "" if passed is None else ("PASS" if passed else "FAIL")
-    reason = f" abort: {r.get('abort_reason')}" if r.get("abort_reason") else ""
+    verdict, reason = run_verdict(r)
+    reason = f" ({reason})" if reason else ""
     return (f"{r.get('id'):>4}  spec {r.get('spec_id'):>3}  {r.get('status', ''):<11} level "
             f"{_fmt(r.get('level_db'), '+g'):>4} dB  RMS error {_fmt(m.get('accel_error_rms_m_s2'))} m/s²  "
             f"peak x {_fmt(m.get('peak_displacement_m'), '.3g')} m  {verdict}{reason}")

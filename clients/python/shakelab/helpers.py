@@ -69,6 +69,24 @@ def spec_at_level(client: Client, base: dict, level_db: float) -> tuple[Spec, bo
     return find_or_create_spec(client, body)
 
 
+def run_verdict(run: dict) -> tuple[str, str]:
+    """("PASS" | "FAIL" | "INCOMPLETE" | "", why): the verdict the server states for a run
+    (metrics.acceptance, issue 12). A run that did not complete is INCOMPLETE and never passes;
+    "" while it is queued or running, or when its spec states no criterion."""
+    status = run.get("status")
+    if status in (None, "queued", "running"):
+        return "", ""
+    m = run.get("metrics") or {}
+    reasons = "; ".join((m.get("acceptance") or {}).get("reasons") or [])
+    if status != "completed":
+        detail = run.get("abort_detail") or run.get("error") or ""
+        return "INCOMPLETE", reasons or (f"{status}: {detail}" if detail else status)
+    passed = m.get("acceptance_passed")
+    if passed is None:
+        return "", ""
+    return ("PASS", "") if passed else ("FAIL", reasons)
+
+
 def acceptance_threshold(spec: dict) -> float | None:
     acc = spec_body(spec).get("acceptance") or {}
     v = acc.get("accel_error_rms_m_s2")

@@ -12,6 +12,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from .helpers import run_verdict  # noqa: E402
+
 
 def welch_psd(x: np.ndarray, dt_s: float, segment_s: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
     """One-sided power spectral density (units²/Hz) by Welch's method: Hann window, 50 % overlap,
@@ -57,8 +59,9 @@ def run_report(run: dict, spec: dict | None, signals, out_dir: str | Path) -> li
     metrics = run.get("metrics") or {}
     acceptance = ((spec or {}).get("spec") or spec or {}).get("acceptance") or {}
     threshold = acceptance.get("accel_error_rms_m_s2")
+    verdict, why = run_verdict(run)
     title = f"run {run.get('id')} — spec {run.get('spec_id')} ({(spec or {}).get('name', '')}), " \
-            f"{run.get('status')}"
+            f"{run.get('status')}" + (f" — {verdict}" if verdict else "") + (f": {why}" if why else "")
     paths = []
 
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(11, 7), constrained_layout=True)

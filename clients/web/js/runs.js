@@ -32,8 +32,7 @@ export function mountRuns(main) {
       $("runs-total").textContent = `${offset + 1}–${offset + items.length} of ${page.total}`;
       $("runs-table").querySelector("tbody").innerHTML = items.map((r, i) => {
         const m = r.metrics || {};
-        const acc = m.acceptance_passed === undefined || m.acceptance_passed === null ? "–" :
-          pill(m.acceptance_passed ? "pass" : "fail");
+        const acc = verdictPill(r);
         return `<tr class="clickable" data-id="${r.id}" data-run-id="${r.id}">
           <td class="num">${r.id}</td>${tableCell(r)}<td>${esc(names[i])} <span class="muted">#${r.spec_id}</span></td>
           <td>${pill(r.status)}${r.status === "running" ? ` ${Math.round(100 * (r.progress || 0))}%` : ""}</td>
@@ -59,6 +58,19 @@ export function mountRuns(main) {
   load();
   const timer = setInterval(() => { if (!stopped) load(); }, 2000);
   return () => { stopped = true; clearInterval(timer); };
+}
+
+/** The server's verdict (metrics.acceptance, issue 12): a run that did not complete is
+ *  "incomplete" and never passes; the reasons are the pill's tooltip. */
+export function verdictPill(r) {
+  const m = r.metrics || {};
+  if (r.status === "queued" || r.status === "running") return "–";
+  const why = ((m.acceptance || {}).reasons || []).join("; ") ||
+    (r.status !== "completed" ? `${r.status}${r.abort_detail || r.error ? ": " + (r.abort_detail || r.error) : ""}` : "");
+  const tagged = (word) => `<span class="pill fail verdict" title="${esc(why)}">${word}</span>`;
+  if (r.status !== "completed") return tagged("incomplete");
+  if (m.acceptance_passed === undefined || m.acceptance_passed === null) return "–";
+  return m.acceptance_passed ? `<span class="pill pass verdict">pass</span>` : tagged("fail");
 }
 
 export function mountRun(main, id) {
@@ -91,7 +103,7 @@ export function mountRun(main, id) {
         ["started", when(r.started_at)], ["finished", when(r.finished_at)],
         ["abort", r.abort_reason ? `${esc(r.abort_reason)}: ${esc(r.abort_detail || "")} at ${fmt(r.abort_time_s)} s` : "–"]];
       $("run-info").innerHTML = info.map(([k, v]) => `<dt>${k}</dt><dd>${v}</dd>`).join("");
-      const mm = [["RMS error", `${fmt(m.accel_error_rms_m_s2, 4)} m/s²`], ["acceptance", thr === undefined ? "–" : `${fmt(thr)} m/s² ${m.acceptance_passed === undefined ? "" : pill(m.acceptance_passed ? "pass" : "fail")}`],
+      const mm = [["RMS error", `${fmt(m.accel_error_rms_m_s2, 4)} m/s²`], ["acceptance", `${thr === undefined ? "no criterion" : fmt(thr) + " m/s²"} ${verdictPill(r)} <span class="muted" id="run-verdict-why">${esc(((m.acceptance || {}).reasons || []).join("; "))}</span>`],
         ["relative RMS error", fmt(m.accel_error_rms_rel, 4)], ["peak error", `${fmt(m.accel_error_peak_m_s2)} m/s²`],
         ["peak accel", `${fmt(m.peak_accel_m_s2)} m/s² (ref ${fmt(m.reference_peak_accel_m_s2)})`],
         ["peak velocity", `${fmt(m.peak_velocity_m_s)} m/s`], ["peak displacement", `${fmt(m.peak_displacement_m === undefined ? null : 1e3 * m.peak_displacement_m, 2)} mm`],

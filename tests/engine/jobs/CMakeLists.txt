@@ -7,3 +7,4 @@ shakelab_gtest(test_jobs_memory SOURCES test_job_memory.cpp LIBS shakelab_engine
 # Jobs built by engine/jobs and run through the loop's cycle code on the simulated plant.
 shakelab_gtest(test_jobs_planned_stop_sim SOURCES test_planned_stop_sim.cpp LIBS shakelab_engine
   LABELS engine jobs)
+shakelab_gtest(test_jobs_verdict SOURCES test_verdict.cpp LIBS shakelab_engine LABELS engine jobs)

@@ -1,0 +1,63 @@
+#include "api/run_outcome.hpp"
+
+#include <cmath>
+
+#include "api/mapping.hpp"
+
+namespace shakelab::api {
+using nlohmann::json;
+
+namespace {
+// A lost sensor leaves a measured peak NaN: JSON has no NaN, null says "not known".
+json finite(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+json finite(const std::optional<double>& v) { return v ? finite(*v) : json(nullptr); }
+}  // namespace
+
+json to_json(const jobs::RecordMetrics& r) {
+  return {{"duration_s", r.duration_s},
+          {"peak_accel_m_s2", finite(r.peak_accel_m_s2)},
+          {"peak_accel_true_m_s2", finite(r.peak_accel_true_m_s2)},
+          {"peak_displacement_m", finite(r.peak_displacement_m)},
+          {"peak_velocity_m_s", finite(r.peak_velocity_m_s)},
+          {"valve_saturated_s", r.valve_saturated_s}};
+}
+
+json to_json(const jobs::StopMetrics& s) {
+  return {{"reason", rt::to_string(s.trip.reason)},
+          {"detail", trip_detail(s.trip)},
+          {"started_s", s.started_s},
+          {"duration_s", s.duration_s},
+          {"peak_accel_m_s2", finite(s.peak_accel_m_s2)},
+          {"peak_accel_true_m_s2", finite(s.peak_accel_true_m_s2)},
+          {"peak_stop_accel_m_s2", finite(s.peak_stop_accel_m_s2)},
+          {"peak_stop_accel_true_m_s2", finite(s.peak_stop_accel_true_m_s2)},
+          {"peak_velocity_m_s", finite(s.peak_velocity_m_s)},
+          {"final_displacement_m", finite(s.final_displacement_m)},
+          {"valve_saturated_s", s.valve_saturated_s},
+          {"planned_decel_m_s2", s.planned_decel_m_s2},
+          {"fit", rt::to_string(s.fit)},
+          {"mode", rt::to_string(s.mode)},
+          {"above_limit", s.above_limit},
+          {"settled", s.settled}};
+}
+
+json to_json(const jobs::Verdict& v) {
+  return {{"passed", v.passed ? json(*v.passed) : json(nullptr)}, {"reasons", v.reasons}};
+}
+
+void add_outcome(json& metrics, const jobs::RunMetrics& m, const jobs::Verdict& v) {
+  metrics["record"] = to_json(m.record);
+  metrics["stop"] = m.stop ? to_json(*m.stop) : json(nullptr);
+  metrics["acceptance"] = to_json(v);
+  metrics["acceptance_passed"] = v.passed ? json(*v.passed) : json(nullptr);
+}
+
+void never_passes(json& metrics, const std::string& why) {
+  metrics["acceptance_passed"] = false;
+  json& a = metrics["acceptance"];
+  if (!a.is_object() || !a.contains("reasons") || a["reasons"].empty())
+    a = {{"passed", false}, {"reasons", json::array({why})}};
+  a["passed"] = false;
+}
+
+}  // namespace shakelab::api

@@ -1,0 +1,28 @@
+#pragma once
+/// @file JSON of a run's outcome beyond its tracking figures (issue 12): the whole record, the
+/// stop that ended it early and the verdict. Serialises the engine's value types directly.
+#include <nlohmann/json.hpp>
+
+#include "engine/jobs/run_metrics.hpp"
+#include "engine/jobs/verdict.hpp"
+
+namespace shakelab::api {
+
+/// `{"duration_s", "peak_accel_m_s2", "peak_accel_true_m_s2" (simulator only, else null),
+/// "peak_displacement_m", "peak_velocity_m_s", "valve_saturated_s"}`.
+[[nodiscard]] nlohmann::json to_json(const jobs::RecordMetrics& r);
+/// `{"reason", "detail", "started_s", "duration_s", "peak_accel_m_s2", "peak_velocity_m_s",
+/// "final_displacement_m", "valve_saturated_s", ...}` (CONTRACT.md "Run metrics").
+[[nodiscard]] nlohmann::json to_json(const jobs::StopMetrics& s);
+/// `{"passed": true|false|null, "reasons": [..]}`.
+[[nodiscard]] nlohmann::json to_json(const jobs::Verdict& v);
+
+/// Adds "record", "stop" (null when the run completed), "acceptance" and "acceptance_passed"
+/// to a run's metrics object.
+void add_outcome(nlohmann::json& metrics, const jobs::RunMetrics& m, const jobs::Verdict& v);
+
+/// Makes a metrics object of a run that did not complete read failed: acceptance_passed false,
+/// and `why` as the reason when the record carries none (records archived before issue 12).
+void never_passes(nlohmann::json& metrics, const std::string& why);
+
+}  // namespace shakelab::api
