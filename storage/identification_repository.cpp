@@ -1,5 +1,7 @@
 #include "storage/identification_repository.hpp"
 
+#include <stdexcept>
+
 #include <algorithm>
 
 #include "storage/blob.hpp"
@@ -112,7 +114,10 @@ void IdentificationRepository::complete(std::int64_t id, const IdentificationRes
 }
 
 void IdentificationRepository::fail(std::int64_t id, const std::string& finished_at,
-                                    const std::string& error) {
+                                    const std::string& error, IdentificationStatus end) {
+  if (end != IdentificationStatus::kFailed && end != IdentificationStatus::kInterrupted)
+    throw std::invalid_argument(id_text(id) + " cannot end as '" + std::string(to_string(end)) +
+                                "' (failed or interrupted)");
   Transaction t(db_);
   const auto status = own_status(id);
   if (status != IdentificationStatus::kQueued && status != IdentificationStatus::kRunning) {
@@ -120,8 +125,8 @@ void IdentificationRepository::fail(std::int64_t id, const std::string& finished
                    ", only a queued or running identification can fail");
   }
   auto s = db_.prepare(
-      "UPDATE identifications SET status = 'failed', finished_at = ?, error = ? WHERE id = ?");
-  s.bind(1, finished_at).bind(2, error).bind(3, id).run();
+      "UPDATE identifications SET status = ?, finished_at = ?, error = ? WHERE id = ?");
+  s.bind(1, to_string(end)).bind(2, finished_at).bind(3, error).bind(4, id).run();
   t.commit();
 }
 

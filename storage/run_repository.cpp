@@ -110,10 +110,10 @@ void RunRepository::mark_running(std::int64_t id, const std::string& started_at)
 void RunRepository::finish(std::int64_t id, const RunResult& result,
                            std::span<const Signal> signals) {
   if (result.status != RunStatus::kCompleted && result.status != RunStatus::kAborted &&
-      result.status != RunStatus::kFailed) {
+      result.status != RunStatus::kFailed && result.status != RunStatus::kInterrupted) {
     throw std::invalid_argument("run " + std::to_string(id) + " cannot finish as '" +
                                 std::string(to_string(result.status)) +
-                                "' (completed, aborted or failed)");
+                                "' (completed, aborted, failed or interrupted)");
   }
   for (const Signal& sig : signals) {
     if (sig.name.empty()) throw std::invalid_argument("signal name must not be empty");

@@ -102,6 +102,7 @@ class RunRepository {
   /// transaction: on any failure (e.g. ConstraintError for a signal name given twice) nothing
   /// of the result is written and the run keeps its previous status. NotFound / Conflict;
   /// std::invalid_argument for a non-terminal status, an empty name or dt_s not finite > 0.
+  /// (interrupted: a server that stopped the run safely at its shutdown keeps its record.)
   void finish(std::int64_t id, const RunResult& result, std::span<const Signal> signals);
 
   std::optional<RunRecord> get(std::int64_t id);

@@ -114,6 +114,9 @@ void register_routes(Router& r, lab::Lab& lab, RequestMetrics& metrics, std::siz
   r.add("POST", "/api/v1/identifications/{id}/approve", Role::kEngineer, [&lab](RequestContext& c) {
     return ok(c, lab.approve(id_of(c, "identification"), c.caller));
   });
+  r.add("POST", "/api/v1/identifications/{id}/abort", Role::kOperator, [&lab](RequestContext& c) {
+    return ok(c, lab.abort_identification(id_of(c, "identification")), status::accepted);
+  });
 
   // Runs
   r.add("POST", "/api/v1/runs", Role::kOperator, [&lab](RequestContext& c) {

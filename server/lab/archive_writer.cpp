@@ -21,8 +21,11 @@ void ArchiveWriter::identification_completed(std::int64_t id,
   archive_.identifications().complete(id, ir);
 }
 
-void ArchiveWriter::identification_failed(std::int64_t id, const std::string& why) {
-  archive_.identifications().fail(id, now_rfc3339(), why);
+void ArchiveWriter::identification_failed(std::int64_t id, const std::string& why,
+                                          bool interrupted) {
+  archive_.identifications().fail(id, now_rfc3339(), why,
+                                  interrupted ? storage::IdentificationStatus::kInterrupted
+                                              : storage::IdentificationStatus::kFailed);
 }
 
 void ArchiveWriter::run_running(std::int64_t id) {
@@ -40,7 +43,8 @@ void ArchiveWriter::run_aborted_before_start(std::int64_t id) {
 }
 
 storage::RunStatus ArchiveWriter::run_finished(std::int64_t id, rt::Job& done,
-                                               const nlohmann::json& metrics, double dt) {
+                                               const nlohmann::json& metrics, double dt,
+                                               bool interrupted) {
   storage::RunResult rr;
   rr.finished_at = now_rfc3339();
   rr.metrics = metrics.dump();
@@ -53,6 +57,13 @@ storage::RunStatus ArchiveWriter::run_finished(std::int64_t id, rt::Job& done,
       rr.abort_reason = rt::to_string(done.abort.trip.reason);
       rr.abort_detail = api::trip_detail(done.abort.trip);
       rr.abort_time_s = static_cast<double>(done.abort.at_sample) * dt;
+      if (interrupted) {
+        rr.status = storage::RunStatus::kInterrupted;
+        rr.abort_reason = "shutdown";
+        rr.abort_detail = "the server shut down during the run (SIGTERM or SIGINT); the run was "
+                          "stopped safely";
+        rr.error = rr.abort_detail;
+      }
       break;
     default:
       rr.status = storage::RunStatus::kFailed;
@@ -73,9 +84,10 @@ storage::RunStatus ArchiveWriter::run_finished(std::int64_t id, rt::Job& done,
   return rr.status;
 }
 
-void ArchiveWriter::run_failed(std::int64_t id, const std::string& why) {
+void ArchiveWriter::run_failed(std::int64_t id, const std::string& why, bool interrupted) {
   storage::RunResult rr;
-  rr.status = storage::RunStatus::kFailed;
+  rr.status = interrupted ? storage::RunStatus::kInterrupted : storage::RunStatus::kFailed;
+  if (interrupted) rr.abort_reason = "shutdown";
   rr.finished_at = now_rfc3339();
   rr.error = why;
   archive_.runs().finish(id, rr, {});

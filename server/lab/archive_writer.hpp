@@ -19,16 +19,20 @@ class ArchiveWriter {
 
   void identification_running(std::int64_t id);
   void identification_completed(std::int64_t id, const sysid::IdentificationResult& result);
-  void identification_failed(std::int64_t id, const std::string& why);
+  /// `interrupted`: the server's shutdown stopped it (archived interrupted, not failed).
+  void identification_failed(std::int64_t id, const std::string& why, bool interrupted = false);
 
   void run_running(std::int64_t id);
   /// An abort that came before the run reached the loop: aborted at 0 s, no signals.
   void run_aborted_before_start(std::int64_t id);
   /// The run's last pass (its recording is moved out into the archived signals) and metrics.
-  /// Returns the archive status written.
+  /// Returns the archive status written. `interrupted`: an abort the server's shutdown sent,
+  /// archived as interrupted with abort_reason "shutdown".
   storage::RunStatus run_finished(std::int64_t id, rt::Job& last_pass,
-                                  const nlohmann::json& metrics, double dt_s);
-  void run_failed(std::int64_t id, const std::string& why);
+                                  const nlohmann::json& metrics, double dt_s,
+                                  bool interrupted = false);
+  /// `interrupted`: archived interrupted (the server's shutdown), not failed.
+  void run_failed(std::int64_t id, const std::string& why, bool interrupted = false);
 
  private:
   storage::Archive& archive_;

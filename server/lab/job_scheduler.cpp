@@ -39,6 +39,19 @@ class JobScheduler::Control final : public JobControl {
     s_.progress_span_ = 1.0 / n;
     s_.progress_base_ = static_cast<double>(std::clamp(index, 0, n)) / n;
   }
+  bool shutting_down() const override {
+    std::lock_guard lk(s_.mu_);
+    return s_.stopping_;
+  }
+  void finishing(const std::optional<Fault>& fault) override {
+    {
+      std::lock_guard lk(s_.mu_);
+      s_.finishing_ = true;
+      s_.progress_high_ = 1.0;
+      if (fault) s_.fault_ = fault;
+    }
+    if (s_.changed_) s_.changed_();
+  }
 
  private:
   JobScheduler& s_;
@@ -64,6 +77,7 @@ void JobScheduler::stop() {
     abort_requested_ = true;
   }
   cv_.notify_all();
+  left_cv_.notify_all();
   loop_.abort();  // the job on the loop fades out; LoopExecutor re-sends it behind a new start
   if (worker_.joinable()) worker_.join();
 }
@@ -71,7 +85,11 @@ void JobScheduler::stop() {
 // ------------------------------------------------------------------------------ admission
 
 JobScheduler::Admission JobScheduler::admit(rt::JobKind kind) {
-  std::lock_guard lk(mu_);
+  std::unique_lock lk(mu_);
+  // A finishing job is already reported finished (or about to be): wait for the worker to let
+  // go of it rather than refuse. Bounded: an archive write that hangs still gets a 409.
+  left_cv_.wait_for(lk, kFinishingWait,
+                    [&] { return !(current_ && finishing_ && queue_.empty()) || stopping_; });
   if (stopping_) throw api::conflict("the server is shutting down");
   if (fault_)
     throw api::conflict("the table is in fault (" + fault_->reason + ": " + fault_->detail +
@@ -106,7 +124,7 @@ void JobScheduler::Admission::commit(std::int64_t id) {
 bool JobScheduler::abort(const JobTicket& t) {
   {
     std::lock_guard lk(mu_);
-    const bool ours = current_ == t || (!queue_.empty() && queue_.front() == t);
+    const bool ours = (current_ == t && !finishing_) || (!queue_.empty() && queue_.front() == t);
     if (!ours) return false;
     abort_requested_ = true;
   }
@@ -118,7 +136,8 @@ bool JobScheduler::abort(const JobTicket& t) {
 
 void JobScheduler::reset_fault() {
   {
-    std::lock_guard lk(mu_);
+    std::unique_lock lk(mu_);
+    left_cv_.wait_for(lk, kFinishingWait, [&] { return !(current_ && finishing_) || stopping_; });
     if (!fault_) throw api::conflict("the table is not in fault");
     if (current_) throw api::conflict("a job is still settling; try again in a moment");
     if (!loop_.reset_fault())
@@ -142,13 +161,16 @@ void JobScheduler::worker_main() {
       current_ = t;
       progress_base_ = progress_high_ = 0.0;
       progress_span_ = 1.0;
+      finishing_ = false;
     }
     if (changed_) changed_();
     run_one(t);
     {
       std::lock_guard lk(mu_);
       current_.reset();
+      finishing_ = false;
     }
+    left_cv_.notify_all();
     if (changed_) changed_();
   }
 }
@@ -160,6 +182,7 @@ void JobScheduler::run_one(const JobTicket& t) {
     end = work_(t, control);
   } catch (const std::exception& e) {
     spdlog::error("{} {} failed: {}", rt::to_string(t.kind), t.id, e.what());
+    control.finishing(std::nullopt);
     try {
       if (fail_) fail_(t, e.what());
     } catch (const std::exception& e2) {
@@ -180,7 +203,7 @@ void JobScheduler::run_one(const JobTicket& t) {
 // ------------------------------------------------------------------------------ status
 
 std::optional<JobTicket> JobScheduler::head_locked() const {
-  if (current_) return current_;
+  if (current_ && !finishing_) return current_;
   if (!queue_.empty()) return queue_.front();
   return std::nullopt;
 }

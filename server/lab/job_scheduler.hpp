@@ -5,6 +5,7 @@
 /// loop's return counter (a pass finished; jobs::LoopExecutor): nothing polls. The scheduler's
 /// mutex guards its own fields only: it is never held across the loop, the archive or the job
 /// work, and admission reserves the table before the archive insert and commits after it.
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -55,6 +56,14 @@ class JobControl {
   [[nodiscard]] virtual bool abort_requested() const = 0;
   /// Pass `index` of `count` is about to run: progress = (index + loop progress) / count.
   virtual void begin_pass(int index, int count) = 0;
+  /// The server is shutting down: an abort now is an interruption, not an operator's.
+  [[nodiscard]] virtual bool shutting_down() const = 0;
+  /// The job is off the loop and its outcome is about to be archived (call it before the
+  /// archive write that makes it finished). From here the job no longer makes the table busy:
+  /// the table reports idle (or `fault`, which takes effect at once), and admission waits the
+  /// few milliseconds until the worker lets go of the job instead of answering 409 (issue 12:
+  /// once GET /runs/{id} says finished, the next POST is accepted).
+  virtual void finishing(const std::optional<Fault>& fault) = 0;
 };
 
 /// Point-in-time status of the table, for views and telemetry.
@@ -102,7 +111,10 @@ class JobScheduler {
     rt::JobKind kind_;
   };
   /// Reserves the table: throws api::ApiError 409 when stopping, in fault, busy or reserved.
+  /// A job that is only being archived (JobControl::finishing) is waited for, up to
+  /// kFinishingWait, not refused.
   [[nodiscard]] Admission admit(rt::JobKind kind);
+  static constexpr std::chrono::seconds kFinishingWait{5};
 
   /// Aborts the queued or current job `t` (the loop fades it out): false when `t` is neither.
   bool abort(const JobTicket& t);
@@ -131,11 +143,13 @@ class JobScheduler {
   Changed changed_;
 
   mutable std::mutex mu_;  // guards the fields below only
-  std::condition_variable cv_;
+  std::condition_variable cv_;       // worker: a job was queued, or stop
+  std::condition_variable left_cv_;  // admission: the worker let go of a finishing job
   std::deque<JobTicket> queue_;
   std::optional<JobTicket> current_;
   bool reserved_ = false;
   bool abort_requested_ = false;
+  bool finishing_ = false;  // current_ is off the loop and being archived
   bool stopping_ = false;
   std::optional<Fault> fault_;
   double progress_base_ = 0.0;          // fraction done before the pass now on the loop

@@ -1,15 +1,19 @@
 #include "server/lab/job_work.hpp"
 
+#include <cstdio>
+
 #include <spdlog/spdlog.h>
 
 #include "api/engine_reference.hpp"
 #include "api/identification_request.hpp"
 #include "api/mapping.hpp"
 #include "api/problem.hpp"
+#include "api/run_outcome.hpp"
 #include "api/run_request.hpp"
 #include "engine/jobs/plan.hpp"
 #include "engine/jobs/plant_setup.hpp"
 #include "engine/jobs/reference.hpp"
+#include "engine/jobs/verdict.hpp"
 #include "server/lab/settings.hpp"
 
 namespace shakelab::server::lab {
@@ -35,9 +39,24 @@ api::RunMetricsView to_view(const jobs::RunMetrics& m, const api::SpecDocument& 
   v.reference_peak_accel_m_s2 = m.reference_peak_accel_m_s2;
   v.duration_s = m.duration_s;
   for (const auto& b : m.bands) v.band_rms_error.push_back({b.lo_hz, b.hi_hz, b.rms_m_s2});
-  if (spec.acceptance.accel_error_rms_m_s2)
-    v.acceptance_passed = m.accel_error_rms_m_s2 <= *spec.acceptance.accel_error_rms_m_s2;
-  return v;
+  return v;  // the verdict is api::add_outcome's
+}
+
+// Every stop is logged with its cause and what the specimen felt (issue 12).
+void log_stop(const char* kind, std::int64_t id, const rt::Job& job, const jobs::RunMetrics& m,
+              bool interrupted) {
+  const auto& s = m.stop;
+  const std::string cause = interrupted ? std::string("the server's shutdown")
+                                        : api::trip_detail(job.abort.trip);
+  if (!s) {
+    spdlog::warn("{} {} stopped at {:.3f} s by {}", kind, id, job.abort.t_s, cause);
+    return;
+  }
+  spdlog::warn(
+      "{} {} stopped at {:.3f} s by {}; stop: plan {:.2f} m/s^2 ({}), peak |a| {:.2f} m/s^2 "
+      "({:.2f} above the faded reference), valve saturated {:.4f} s, ended at x {:+.4f} m",
+      kind, id, s->started_s, cause, s->planned_decel_m_s2, rt::to_string(s->fit),
+      s->peak_accel_m_s2, s->peak_stop_accel_m_s2, s->valve_saturated_s, s->final_displacement_m);
 }
 
 }  // namespace
@@ -85,11 +104,24 @@ JobEnd JobWork::identification(std::int64_t id, JobControl& control) {
         plan, cfg_.plant, control.executor(),
         hooks(control, {req.simulation.noise, req.simulation.seed}, std::nullopt)));
   } catch (const jobs::JobStopped& e) {
-    const std::string why = "identification stopped: " + api::trip_detail(e.abort.trip);
-    spdlog::error("identification {} failed: {}", id, why);
-    writer_.identification_failed(id, why);
-    return {"failed", fault_of(e.status, e.abort)};
+    // The archive knows no "aborted" identification: an operator's abort ends it failed, a
+    // shutdown interrupted, each saying so; nothing of the identification is kept.
+    const bool by_command = e.abort.trip.reason == rt::TripReason::kOperator;
+    const bool interrupted = by_command && control.shutting_down();
+    char at[32];
+    std::snprintf(at, sizeof at, "%.3f s", e.abort.t_s);
+    const std::string why =
+        interrupted ? std::string("interrupted at ") + at + " by the server's shutdown"
+        : by_command ? std::string("aborted by operator at ") + at
+                     : "identification stopped at " + std::string(at) + ": " +
+                           api::trip_detail(e.abort.trip);
+    spdlog::warn("identification {} {}", id, why);
+    const auto fault = fault_of(e.status, e.abort);
+    control.finishing(fault);
+    writer_.identification_failed(id, why, interrupted);
+    return {interrupted ? "interrupted" : by_command ? "aborted" : "failed", fault};
   }
+  control.finishing(std::nullopt);
   writer_.identification_completed(id, *result);
   identifications_.put(id, result);
   spdlog::info("identification {} completed: min coherence {:.3f} in {}-{} Hz", id,
@@ -108,6 +140,11 @@ JobEnd JobWork::run(std::int64_t id, JobControl& control) {
   std::shared_ptr<const sysid::IdentificationResult> ident;
   if (rec->identification_id) ident = identifications_.get(*rec->identification_id);
   if (control.abort_requested()) {
+    control.finishing(std::nullopt);
+    if (control.shutting_down()) {
+      writer_.run_failed(id, "the server shut down before the run started", true);
+      return {"interrupted", std::nullopt};
+    }
     writer_.run_aborted_before_start(id);
     return {"aborted", std::nullopt};
   }
@@ -140,8 +177,18 @@ JobEnd JobWork::run(std::int64_t id, JobControl& control) {
                      {"status", rt::to_string(p.status)}});
     metrics["iterations"] = std::move(log);
   }
+  // An abort command the server sent while shutting down is an interruption, not an operator's.
+  const bool interrupted = done.status == rt::JobStatus::kAborted &&
+                           done.abort.trip.reason == rt::TripReason::kOperator &&
+                           control.shutting_down();
+  const auto verdict =
+      jobs::run_verdict(done, m, {spec.acceptance.accel_error_rms_m_s2}, dt,
+                        interrupted ? jobs::EndCause::kShutdown : jobs::EndCause::kLoop);
+  api::add_outcome(metrics, m, verdict);
+  if (done.status == rt::JobStatus::kAborted) log_stop("run", id, done, m, interrupted);
   const auto fault = fault_of(done.status, done.abort);
-  const auto status = writer_.run_finished(id, done, metrics, dt);
+  control.finishing(fault);
+  const auto status = writer_.run_finished(id, done, metrics, dt, interrupted);
   spdlog::info("run {} {}: rms error {:.4f} m/s^2 over {:.2f} s", id, storage::to_string(status),
                m.accel_error_rms_m_s2, m.duration_s);
   return {std::string(storage::to_string(status)), fault};

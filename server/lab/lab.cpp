@@ -194,6 +194,15 @@ json Lab::abort_run(std::int64_t id) {
   return views_.run(id);
 }
 
+json Lab::abort_identification(std::int64_t id) {
+  auto rec = archive_.identifications().get(id);
+  if (!rec) throw api::not_found("identification " + std::to_string(id) + " does not exist");
+  if (!scheduler_.abort({rt::JobKind::kIdentification, id}))
+    throw api::conflict("identification " + std::to_string(id) + " is " +
+                        std::string(storage::to_string(rec->status)) + ", nothing to abort");
+  return views_.identification(id);
+}
+
 json Lab::reset_table() {
   scheduler_.reset_fault();
   return views_.table();

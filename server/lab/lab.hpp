@@ -50,6 +50,8 @@ class Lab {
   nlohmann::json approve(std::int64_t id, const http::Caller& who);
   nlohmann::json start_run(const nlohmann::json& body, const http::Caller& who);
   nlohmann::json abort_run(std::int64_t id);
+  /// 202: the queued or running identification `id` is stopped safely; 409 when it is neither.
+  nlohmann::json abort_identification(std::int64_t id);
   nlohmann::json reset_table();
 
   [[nodiscard]] const Views& views() const { return views_; }

@@ -102,8 +102,6 @@ TEST_P(RunRepositoryTest, TransitionsAreGuarded) {
   EXPECT_THROW(runs.mark_running(id, "t2"), Conflict);
   EXPECT_THROW(runs.finish(id, testing::outcome(RunStatus::kRunning, "t"), {}),
                std::invalid_argument);
-  EXPECT_THROW(runs.finish(id, testing::outcome(RunStatus::kInterrupted, "t"), {}),
-               std::invalid_argument);
   runs.finish(id, testing::outcome(RunStatus::kCompleted, "t3"), {});
   EXPECT_THROW(runs.finish(id, testing::outcome(RunStatus::kFailed, "t4"), {}), Conflict);
   EXPECT_EQ(runs.get(id)->status, RunStatus::kCompleted);

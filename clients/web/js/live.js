@@ -27,7 +27,8 @@ export function mountLive(main) {
     <div class="card stat"><div class="label">Table</div><div class="value" id="live-state">–</div>
       <div class="muted" id="live-plant"></div></div>
     <div class="card stat"><div class="label">Current job</div><div class="value" id="live-job">none</div>
-      <div class="progress"><div id="live-progress"></div></div></div>
+      <div class="progress"><div id="live-progress"></div></div>
+      <button class="danger" id="live-abort" hidden>Abort</button></div>
     <div class="card stat"><div class="label">Running RMS error</div>
       <div class="value"><span id="live-rms">–</span> <span class="muted" style="font-size:13px">m/s²</span></div>
       <div class="muted" id="live-thr">no threshold</div>
@@ -52,6 +53,7 @@ export function mountLive(main) {
   let rate = Number($("live-rate").value);
   let buf = { t: [], aref: [], a: [], err: [] };
   let rmsBuf = { t: [], rms: [] };
+  let liveJob = null;
   let jobKey = null, threshold = null, thresholdFor = null, startWall = performance.now();
 
   const accPlot = linePlot($("plot-acc"), [{ label: "a_ref", stroke: COLORS.ref, width: 3 }, { label: "a", stroke: COLORS.meas, width: 1 }],
@@ -199,6 +201,8 @@ export function mountLive(main) {
       $("live-job").innerHTML = j ? `<a href="#/${j.type === "run" ? "runs" : "identifications"}/${j.id}">${esc(j.type)} ${j.id}</a>` : "none";
       $("live-progress").style.width = `${j ? Math.round(100 * (j.progress || 0)) : 0}%`;
       if (j) thresholdOf(j);
+      liveJob = j;
+      $("live-abort").hidden = !(j && hasRole("operator"));
       $("live-approved").innerHTML = t.approved_identification_id ?
         `<a href="#/identifications/${t.approved_identification_id}">${t.approved_identification_id}</a>` : "none";
       const loop = flatten(t.loop).slice(0, 24);
@@ -219,6 +223,15 @@ export function mountLive(main) {
     rate = Number($("live-rate").value);
     resetBuffers();
     if (ws && ws.readyState === WebSocket.OPEN) ws.send(JSON.stringify({ rate_hz: rate }));
+  };
+  // Abort of the current job (operator and above): the server stops the table safely.
+  $("live-abort").onclick = async () => {
+    const j = liveJob;
+    if (!j) return;
+    const kind = j.type === "run" ? "runs" : "identifications";
+    if (!confirm(`Abort ${j.type} ${j.id}? The table is brought to rest and the job ends aborted.`)) return;
+    try { await post(`/api/v1/${kind}/${j.id}/abort`); poll(); }
+    catch (e) { $("live-plant").textContent = `abort: ${e.message}`; }
   };
   $("live-reset").onclick = async () => {
     try { await post("/api/v1/table/reset"); poll(); } catch (e) { alert(e.message); }

@@ -26,6 +26,10 @@ export function mountSpecs(main) {
   $("specs-table").onclick = async (ev) => {
     const b = ev.target.closest("button[data-run]");
     if (!b) return;
+    // Starting a run moves the table: the operator confirms which spec (issue 12).
+    const row = b.closest("tr");
+    const name = row ? row.children[1].textContent : `#${b.dataset.run}`;
+    if (!confirm(`Start a run of spec ${b.dataset.run} "${name}" on the table now?`)) return;
     try {
       const run = await post("/api/v1/runs", { spec_id: Number(b.dataset.run) });
       location.hash = `#/live`;
