@@ -47,6 +47,7 @@ TEST(OpenApi, EveryContractRouteIsDocumentedWithResponses) {
       {"GET", "/api/v1/identifications/{id}"},
       {"GET", "/api/v1/identifications/{id}/frf"},
       {"POST", "/api/v1/identifications/{id}/approve"},
+      {"POST", "/api/v1/identifications/{id}/abort"},
       {"POST", "/api/v1/runs"},
       {"GET", "/api/v1/runs"},
       {"GET", "/api/v1/runs/{id}"},
