@@ -28,7 +28,7 @@ std::optional<Fault> fault_of(rt::JobStatus status, const rt::AbortInfo& abort) 
                storage::now_rfc3339()};
 }
 
-api::RunMetricsView to_view(const jobs::RunMetrics& m, const api::SpecDocument& spec) {
+api::RunMetricsView to_view(const jobs::RunMetrics& m) {
   api::RunMetricsView v;
   v.accel_error_rms_m_s2 = m.accel_error_rms_m_s2;
   v.accel_error_peak_m_s2 = m.accel_error_peak_m_s2;
@@ -168,7 +168,7 @@ JobEnd JobWork::run(std::int64_t id, JobControl& control) {
                                    control.executor(), hooks(control, noise, pacing));
   rt::Job& done = *outcome.last;
   const auto& m = outcome.passes.back().metrics;
-  json metrics = api::to_json(to_view(m, spec));
+  json metrics = api::to_json(to_view(m));
   if (plan.passes > 1) {
     json log = json::array();
     for (const auto& p : outcome.passes)
