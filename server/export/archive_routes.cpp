@@ -8,6 +8,7 @@
 #include "api/problem.hpp"
 #include "api/query.hpp"
 #include "server/export/archive_export.hpp"
+#include "storage/archive_url.hpp"
 #include "storage/errors.hpp"
 
 namespace shakelab::exporting {
@@ -60,13 +61,11 @@ std::string freed_text(const storage::SignalsRemoved& removed, std::int64_t run_
 }  // namespace
 
 storage::TableSelector table_query(const std::string& value) {
-  if (value.empty() || value == storage::kAllTables) return value;
   try {
-    storage::validate_table_name(value);
+    return storage::parse_table_selector(value);
   } catch (const std::invalid_argument& e) {
     throw api::bad_request(std::string("query.table: ") + e.what() + " (or '*' for all tables)");
   }
-  return value;
 }
 
 void register_archive_routes(server::http::Router& r, storage::Archive& archive) {

@@ -165,3 +165,22 @@ def test_prune_audits_who_and_what_and_check_passes(make_server):
                            capture_output=True, text=True)
     assert check.returncode == 0 and check.stdout.strip().endswith(
         "ok (every signal and spectrum decoded)"), check.stdout + check.stderr
+
+
+def test_prune_keep_approved_keeps_the_runs_of_the_approved_identification(make_server):
+    lab = make_server()
+    lab.identify()
+    _, old = finished_run(lab, "made-with-the-first")
+    current = lab.identify()  # approved: the first identification is superseded
+    _, kept = finished_run(lab, "made-with-the-second")
+    assert kept["identification_id"] == current["id"] != old["identification_id"]
+    db = f"sqlite://{lab.data_dir / 'shakelab.db'}"
+    out = subprocess.run([str(binary()), "archive", "prune", "--older-than", "0",
+                          "--keep-approved", "--archive", db],
+                         check=True, capture_output=True, text=True)
+    assert "runs of the approved identification kept" in out.stdout, out.stdout
+    assert lab.get(f"/api/v1/runs/{old['id']}").json()["signals_deleted_at"]
+    assert lab.get(f"/api/v1/runs/{old['id']}/signals?names=a").status_code == 410
+    assert lab.get(f"/api/v1/runs/{kept['id']}").json()["signals_deleted_at"] is None
+    a = lab.get(f"/api/v1/runs/{kept['id']}/signals?names=a&format=json")
+    assert a.status_code == 200 and len(a.json()["signals"]["a"]) > 0, a.text[:200]
