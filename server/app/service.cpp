@@ -186,6 +186,11 @@ std::vector<std::string> Service::Impl::allowed_origins() const {
   return out;
 }
 
+namespace {
+constexpr std::string_view kBase64 =
+    "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+}  // namespace
+
 void Service::Impl::upgrade(boost::beast::tcp_stream&& stream, http::Request&& req,
                             const std::string& remote, http::ConnectionTicket ticket) {
   const std::string target(req.target());
@@ -205,6 +210,17 @@ void Service::Impl::upgrade(boost::beast::tcp_stream&& stream, http::Request&& r
     if (path != "/api/v1/telemetry")
       return refuse(404, "not-found", "Not found",
                     "no WebSocket endpoint at " + api::printable(path));
+    // Beast would refuse a malformed handshake itself, with a plain-text body: check it first.
+    const auto version = req[bhttp::field::sec_websocket_version];
+    if (req.count(bhttp::field::sec_websocket_version) != 1 || version != "13")
+      return refuse(400, "bad-request", "Bad request",
+                    "Sec-WebSocket-Version must be given once, as 13 (RFC 6455)");
+    const auto k = req[bhttp::field::sec_websocket_key];
+    const std::string_view key(k.data(), k.size());
+    if (req.count(bhttp::field::sec_websocket_key) != 1 || key.size() != 24 ||
+        key.substr(22) != "==" || key.find_first_not_of(kBase64, 0) != 22)
+      return refuse(400, "bad-request", "Bad request",
+                    "Sec-WebSocket-Key must be given once, 16 bytes in base64 (RFC 6455)");
     // Browsers always send Origin on a WebSocket; it must be one of server.allowed_origins.
     // Clients that are not browsers send none and are judged by their token alone.
     if (req.count(bhttp::field::origin) > 1)
