@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
       "  shakelab archive check --full\n"
       "  shakelab archive copy --from sqlite:///srv/lab/shakelab.db --to "
       "postgresql://shakelab@db:5432/shakelab\n"
+      "  shakelab io-unit --listen 127.0.0.1:9500\n"
       "  shakelab version");
 
   ServeOptions serve;
@@ -53,6 +54,7 @@ int main(int argc, char** argv) {
       "The first start creates DATA_DIR/engineer.token (mode 0600) holding an engineer token.");
 
   auto reproduce = add_reproduce_subcommand(app);
+  auto io_unit = add_io_unit_subcommand(app);
 
   TokenOptions tok;
   auto* t = app.add_subcommand("token", "Manage API tokens.");
@@ -125,6 +127,7 @@ int main(int argc, char** argv) {
   try {
     if (app.got_subcommand("serve")) return run_serve(serve);
     if (app.got_subcommand("reproduce")) return reproduce();
+    if (app.got_subcommand("io-unit")) return io_unit();
     if (app.got_subcommand("token")) return run_token_create(tok);
     if (ap->parsed()) return run_archive_prune(arc);
     if (acp->parsed()) return run_archive_copy(arc);

@@ -42,7 +42,9 @@ struct LinkFigures {
   std::uint64_t longest_missed_burst = 0;
   std::uint64_t faults = 0;  ///< times the link went into fault
   LinkFault fault = LinkFault::kNone;
-  rt::LatencySummary rtt;  ///< command sent -> its reading received, fresh readings only
+  /// Command sent -> its reading received, for every first answer (late ones included, so the
+  /// tail is the link's, not cut at the reply deadline).
+  rt::LatencySummary rtt;
   /// Missed cycles whose reading never came at all (missed - late, never below 0).
   [[nodiscard]] std::uint64_t lost() const noexcept { return missed > late ? missed - late : 0; }
 };

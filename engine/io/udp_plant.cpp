@@ -178,12 +178,9 @@ void UdpPlant::close() noexcept {
 }
 
 void UdpPlant::reset() {
-  const bool healthy =
-      connected_ && !io_fault_ && streak_ == 0 && meas_.stale_cycles == 0 &&
-      fig_.unit_state.load() == static_cast<std::uint8_t>(proto::UnitState::kActive);
-  if (cfg_.mode == proto::SessionMode::kLockstep || !healthy) {
-    handshake(cfg_.mode == proto::SessionMode::kLockstep);
-  }
+  // Every job opens its own session: its cycles count from 1, the unit's counters and a
+  // latched watchdog start afresh, and in lockstep the emulated table is back at rest.
+  handshake(cfg_.mode == proto::SessionMode::kLockstep);
   cycles_ = 0;
   meas_.t_s = 0.0;
   cmd_v_ = 0.0;
@@ -214,6 +211,7 @@ void UdpPlant::advance() noexcept {
   bool fresh = false;
   if (connected_) {
     const std::int64_t t_send = monotonic_ns();
+    sent_ns_[k % 64] = t_send;
     (void)send_command(k, proto::kCmdEnable);
     fresh = wait_reply(k, t_send);
     if (!fresh && cfg_.mode == proto::SessionMode::kLockstep) set_fault(LinkFault::kLinkLost);
@@ -232,8 +230,11 @@ void UdpPlant::advance() noexcept {
 bool UdpPlant::wait_reply(std::uint64_t k, std::int64_t t_send) noexcept {
   const bool lockstep = cfg_.mode == proto::SessionMode::kLockstep && !io_fault_;
   if (!lockstep) {
-    // Realtime (and a lockstep link already lost): busy-poll until the reply deadline.
-    const std::int64_t deadline = t_send + to_ns(cfg_.reply_timeout_s);
+    // Realtime (and a lockstep link already lost): busy-poll until the reply deadline. A link
+    // silent for 100 cycles in fault is only looked at, not waited for: the loop holding a
+    // table in fault must not spin for a unit that is gone.
+    const bool gone = io_fault_ && streak_ > 100;
+    const std::int64_t deadline = gone ? t_send : t_send + to_ns(cfg_.reply_timeout_s);
     for (;;) {
       const long n = sock_.receive(rx_);
       if (n >= 0) {
@@ -298,6 +299,7 @@ int UdpPlant::take(long n, std::uint64_t k, std::int64_t t_send) noexcept {
   }
   if (h.seq < k) {
     bump(fig_.late);
+    if (k - h.seq < 64) rtt_.record(static_cast<double>(monotonic_ns() - sent_ns_[h.seq % 64]) * 1e-9);
     return 0;
   }
   rtt_.record(static_cast<double>(monotonic_ns() - t_send) * 1e-9);

@@ -74,9 +74,10 @@ class UdpPlant final : public Plant, public LinkMonitor {
   /// and holds). Idempotent. Not RT.
   void close() noexcept;
 
-  /// Lockstep: a new session (the emulator's table back at rest, its noise reseeded), so
-  /// each job is reproducible. Realtime: keeps a healthy session (only the time base starts
-  /// again at 0) and opens a new one when it is not. Clears io_fault. Throws HandshakeError.
+  /// Opens a new session (each job has its own: cycles from 1, time from 0, io_fault
+  /// cleared). In lockstep the emulator's table is put back at rest and its noise reseeded,
+  /// so each job is reproducible; a realtime unit's table stays where it is (the loop has
+  /// been holding it). Throws HandshakeError.
   void reset() override;
   [[nodiscard]] Measurements read() const noexcept override { return meas_; }
   void write(double valve_v) noexcept override;
@@ -117,6 +118,7 @@ class UdpPlant final : public Plant, public LinkMonitor {
   std::uint64_t seq_ = 1;            // next command's cycle number
   std::uint64_t answered_seq_ = 0;   // highest cycle answered by the unit
   std::uint64_t answered_mask_ = 0;  // bit d: cycle answered_seq_ - d was answered
+  std::int64_t sent_ns_[64] = {};    // send time of cycle k at k % 64, for late round trips
   std::uint64_t cycles_ = 0;         // since reset(): the time base
   std::uint32_t streak_ = 0;         // consecutive missed cycles
   bool connected_ = false;

@@ -50,6 +50,8 @@ std::string cli_actor();
 
 /// Adds `reproduce` with its options; the returned callable runs it after parsing.
 std::function<int()> add_reproduce_subcommand(CLI::App& app);
+/// Adds `io-unit` (the I/O-unit emulator) with its options; the callable runs it.
+std::function<int()> add_io_unit_subcommand(CLI::App& app);
 
 int run_serve(const ServeOptions& opts);
 int run_token_create(const TokenOptions& opts);

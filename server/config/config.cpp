@@ -85,6 +85,16 @@ class Section {
     return obj_.contains(key);
   }
   Section child(const char* key) { return Section(obj_.at(key), name(key), file_); }
+  /// An array of objects: each element as a Section named key[i].
+  std::vector<Section> children(const char* key) {
+    seen_.insert(key);
+    const json& a = obj_.at(key);
+    if (!a.is_array()) fail(name(key), "expected an array of objects");
+    std::vector<Section> out;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      out.emplace_back(a[i], name(key) + "[" + std::to_string(i) + "]", file_);
+    return out;
+  }
 
   void finish() const {
     for (const auto& [k, v] : obj_.items())
@@ -153,7 +163,64 @@ void read_table(Section s, TableSettings& t) {
   }
 }
 
-void read_plant(Section s, plant::PlantParams& p) {
+void read_udp(Section s, UdpLinkSettings& u) {
+  s.get("unit", u.unit);
+  s.get("local", u.local);
+  s.get("unit_id", u.unit_id);
+  s.get("max_missed", u.max_missed);
+  s.get("reply_timeout_us", u.reply_timeout_us);
+  s.get("lockstep_timeout_ms", u.lockstep_timeout_ms);
+  s.get("retransmit_ms", u.retransmit_ms);
+  s.get("handshake_timeout_ms", u.handshake_timeout_ms);
+  s.finish();
+  for (const char* k : {"unit", "local"}) {
+    try {
+      (void)io::Endpoint::parse(std::string(k) == "unit" ? u.unit : u.local);
+    } catch (const std::exception& e) {
+      s.fail(s.name(k), e.what());
+    }
+  }
+  if (u.max_missed < 1) s.fail(s.name("max_missed"), "must be >= 1");
+  if (!(u.reply_timeout_us > 0)) s.fail(s.name("reply_timeout_us"), "must be > 0");
+  if (!(u.retransmit_ms > 0 && u.lockstep_timeout_ms >= u.retransmit_ms))
+    s.fail(s.name("retransmit_ms"), "must be > 0 and at most lockstep_timeout_ms");
+  if (!(u.handshake_timeout_ms > 0)) s.fail(s.name("handshake_timeout_ms"), "must be > 0");
+}
+
+io::ChannelMap read_channels(std::vector<Section> chans, Section& parent) {
+  io::ChannelMap map;
+  if (chans.empty() || chans.size() > io::ChannelMap::kMaxChannels)
+    parent.fail(parent.name("channels"), "expected 1 to 32 channels");
+  for (Section& c : chans) {
+    io::ChannelCalibration cal;
+    std::string quantity, over = "fault";
+    c.get("quantity", quantity);
+    c.get("gain_si_per_v", cal.gain_si_per_v);
+    c.get("offset_si", cal.offset_si);
+    c.get_band("range_v", cal.min_v, cal.max_v);
+    c.get("over_range", over);
+    c.finish();
+    if (!io::parse_quantity(quantity, cal.quantity))
+      c.fail(c.name("quantity"),
+             "expected none, x, a, spool, p1, p2, ps, pr or load_cell, got \"" + quantity + "\"");
+    if (!io::parse_over_range(over, cal.over_range))
+      c.fail(c.name("over_range"), "expected fault or clamp, got \"" + over + "\"");
+    map.add(cal);
+  }
+  try {
+    map.validate();
+  } catch (const std::invalid_argument& e) {
+    parent.fail(parent.name("channels"), e.what());
+  }
+  return map;
+}
+
+void read_plant(Section s, plant::PlantParams& p, PlantIoSettings& io) {
+  s.get("kind", io.kind);
+  if (io.kind != "simulated" && io.kind != "udp")
+    s.fail(s.name("kind"), "expected simulated or udp, got \"" + io.kind + "\"");
+  if (s.has("udp")) read_udp(s.child("udp"), io.udp);
+  if (s.has("channels")) io.channels = read_channels(s.children("channels"), s);
   s.get("dt_s", p.dt_s);
   if (s.has("hydraulic")) {
     Section h = s.child("hydraulic");
@@ -273,6 +340,17 @@ void read_interlocks(Section s, InterlockSettings& c) {
   if (!(c.abort_fade_s > 0)) s.fail(s.name("abort_fade_s"), "must be > 0");
 }
 
+void read_io_unit(Section s, IoUnitSettings& c) {
+  s.get("unit_id", c.unit_id);
+  s.get("watchdog_ms", c.watchdog_ms);
+  s.get("ramp_ms", c.ramp_ms);
+  s.get("lockstep_timeout_ms", c.lockstep_timeout_ms);
+  s.finish();
+  if (!(c.watchdog_ms > 0)) s.fail(s.name("watchdog_ms"), "must be > 0");
+  if (!(c.ramp_ms > 0)) s.fail(s.name("ramp_ms"), "must be > 0");
+  if (!(c.lockstep_timeout_ms > 0)) s.fail(s.name("lockstep_timeout_ms"), "must be > 0");
+}
+
 void read_telemetry(Section s, TelemetrySettings& c) {
   s.get("frame_rate_hz", c.frame_rate_hz);
   s.get("max_sample_rate_hz", c.max_sample_rate_hz);
@@ -305,7 +383,8 @@ Config parse_config(std::string_view text, const std::string& path) {
   Section top(doc, "", path);
   if (top.has("server")) read_server(top.child("server"), c.server);
   if (top.has("table")) read_table(top.child("table"), c.table);
-  if (top.has("plant")) read_plant(top.child("plant"), c.plant);
+  if (top.has("plant")) read_plant(top.child("plant"), c.plant, c.plant_io);
+  if (top.has("io_unit")) read_io_unit(top.child("io_unit"), c.io_unit);
   if (top.has("identification")) read_identification(top.child("identification"), c.identification);
   if (top.has("controller")) read_controller(top.child("controller"), c.controller);
   if (top.has("interlocks")) read_interlocks(top.child("interlocks"), c.interlocks);

@@ -8,6 +8,7 @@
 #include "engine/control/controller_config.hpp"
 #include "engine/plant/plant_params.hpp"
 #include "engine/sysid/identification_result.hpp"
+#include "server/config/io_config.hpp"
 
 namespace shakelab::server {
 
@@ -71,6 +72,8 @@ struct Config {
   ServerSettings server;
   TableSettings table;
   plant::PlantParams plant;
+  PlantIoSettings plant_io;  ///< plant.kind, plant.udp, plant.channels
+  IoUnitSettings io_unit;    ///< the emulator (shakelab io-unit)
   sysid::IdentificationSettings identification;
   ControllerDefaults controller;
   InterlockSettings interlocks;

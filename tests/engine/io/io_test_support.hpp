@@ -1,6 +1,6 @@
 #pragma once
-// Test support for the I/O link: an I/O-unit emulator served on a loopback port by a thread
-// of the test, the UdpPlant configuration that reaches it, and the two jobs the lockstep
+// Test support for the I/O link: the UdpPlant configuration that reaches an I/O-unit
+// emulator on a loopback port (faulty_unit.hpp serves one), and the two jobs the lockstep
 // comparison runs (an open-loop drive, an FL+TVC run on an in-process identification).
 #include <atomic>
 #include <cmath>
@@ -15,31 +15,9 @@
 #include "engine/rt/loop.hpp"
 #include "engine/signal/reference.hpp"
 #include "engine/sysid/identification.hpp"
+#include "faulty_unit.hpp"
 
 namespace shakelab::io::testing {
-
-/// An IoUnit on 127.0.0.1:<free port>, served until destruction.
-class UnitThread {
- public:
-  explicit UnitThread(const IoUnitConfig& cfg)
-      : unit_(cfg), sock_(Endpoint::parse("127.0.0.1:0")), port_(sock_.local().port()) {
-    thread_ = std::thread([this] { serve_io_unit(unit_, sock_, stop_, [](const UnitEvent&) {}); });
-  }
-  ~UnitThread() {
-    stop_ = true;
-    thread_.join();
-  }
-  [[nodiscard]] std::uint16_t port() const { return port_; }
-  /// Only after destruction of the thread, or for figures that tolerate a race.
-  [[nodiscard]] const IoUnit& unit() const { return unit_; }
-
- private:
-  IoUnit unit_;
-  UdpSocket sock_;
-  std::uint16_t port_;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-};
 
 inline IoUnitConfig unit_config(NoiseSettings noise = {}) {
   IoUnitConfig c;

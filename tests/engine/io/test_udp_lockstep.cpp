@@ -15,7 +15,7 @@
 namespace shakelab::io {
 namespace {
 
-using testing::UnitThread;
+using testing::FaultyUnit;
 
 struct Diff {
   double max_rel = 0.0;   // max |a - b| / max |a| over the signal
@@ -50,7 +50,7 @@ Pair run_both(MakeJob make, NoiseSettings noise) {
   testing::prepare_start(*p.sim, noise);
   EXPECT_EQ(rt::run_blocking(sim, *p.sim, testing::fast_loop()), rt::JobStatus::kCompleted);
 
-  UnitThread unit(testing::unit_config(noise));
+  FaultyUnit unit(testing::unit_config(noise));
   UdpPlant udp(testing::plant_config(unit.port(), proto::SessionMode::kLockstep));
   udp.connect();
   p.udp = make();
@@ -117,7 +117,7 @@ TEST(UdpLockstep, FlTvcRunMatchesTheSimulator) {
 
 TEST(UdpLockstep, TwoRunsOverUdpAreBitIdentical) {
   const NoiseSettings noise{true, 9};
-  UnitThread unit(testing::unit_config(noise));
+  FaultyUnit unit(testing::unit_config(noise));
   UdpPlant udp(testing::plant_config(unit.port(), proto::SessionMode::kLockstep));
   udp.connect();
   std::unique_ptr<rt::Job> jobs[2];
@@ -132,7 +132,7 @@ TEST(UdpLockstep, TwoRunsOverUdpAreBitIdentical) {
 }
 
 TEST(UdpLockstep, TheLoopRunsALockstepPlantFastButARealtimeOneOnlyPaced) {
-  UnitThread unit(testing::unit_config());
+  FaultyUnit unit(testing::unit_config());
   UdpPlant lockstep(testing::plant_config(unit.port(), proto::SessionMode::kLockstep));
   EXPECT_TRUE(lockstep.supports_fast_pacing());
   EXPECT_EQ(lockstep.kind(), PlantKind::kHardware);

@@ -1,0 +1,131 @@
+#pragma once
+// A realtime rig for the link's fault tests: an I/O-unit emulator thread with its fault
+// injector (faulty_unit.hpp), UdpPlant in a realtime session and the real-time
+// loop pacing it at 10 kHz. Tests hand it a job and read back the job, the loop's events and
+// figures, and (after finish()) the unit's own table.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include "io_test_support.hpp"
+
+namespace shakelab::io::testing {
+
+// As a lab runs them: both real-time, the unit above the loop (the loop busy-waits for the
+// unit's answer, so on a shared core the unit must be able to preempt it).
+inline constexpr int kLoopPriority = 80;
+inline constexpr int kUnitPriority = 81;
+
+/// The tests' thresholds are wider than a lab's defaults (5 cycles, 5 ms) so that a shared,
+/// loaded machine's scheduling stalls (bursts of 10-25 cycles seen with SCHED_FIFO) cannot
+/// decide an outcome; the injected faults are made longer than them. max_missed stays below
+/// the deadline interlock's 100 overruns (a missed cycle waits out its reply deadline and
+/// overruns), so a lost link trips `io`, not `deadline`. test_udp_plant_counting checks the
+/// default of 5 exactly, without timing.
+struct RigOptions {
+  std::vector<FaultRule> rules;  ///< empty: a clean link
+  std::uint64_t seed = 1;
+  int max_missed = 50;  ///< 5 ms
+  double reply_timeout_s = 80e-6;
+  IoUnitConfig unit = [] {
+    IoUnitConfig c = unit_config();
+    c.watchdog_s = 0.1;
+    return c;
+  }();
+};
+
+class RealtimeRig {
+ public:
+  explicit RealtimeRig(const RigOptions& o = {}) {
+    unit_ = std::make_unique<FaultyUnit>(o.unit, o.rules, o.seed, kUnitPriority);
+    UdpPlantConfig pc = plant_config(unit_->port(), proto::SessionMode::kRealtime);
+    pc.max_missed = o.max_missed;
+    pc.reply_timeout_s = o.reply_timeout_s;
+    plant_ = std::make_unique<UdpPlant>(pc);
+    plant_->connect();
+    rt::LoopConfig lc;
+    lc.pacing = rt::Pacing::kRealtime;
+    lc.sched_priority = kLoopPriority;
+    lc.lock_memory = false;
+    loop_ = std::make_unique<rt::Loop>(*plant_, lc);
+    privileges_ = loop_->start();
+    if (!privileges_.sched_fifo || !unit_->fifo()) {
+      std::printf("[rig] SCHED_FIFO not granted (loop %d, unit %d): timing at normal priority\n",
+                  privileges_.sched_fifo, unit_->fifo());
+    }
+  }
+  ~RealtimeRig() { finish(); }
+
+  /// Runs `job` on the loop; returns it when it comes back (null after timeout_s).
+  std::unique_ptr<rt::Job> run(std::unique_ptr<rt::Job> job, double timeout_s = 30.0) {
+    job->on_start = [](Plant& p) {
+      try {
+        p.reset();
+      } catch (const std::exception& e) {
+        std::printf("[rig] the job's session failed: %s\n", e.what());
+        throw;
+      }
+    };
+    EXPECT_TRUE(loop_->submit(job));
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (std::chrono::steady_clock::now() < end) {
+      drain();
+      if (auto done = loop_->take_finished()) {
+        drain();
+        return done;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    ADD_FAILURE() << "the job did not come back within " << timeout_s << " s";
+    return nullptr;
+  }
+  /// Lets the loop hold the table (idle or in fault) for `s` of wall-clock time.
+  void hold(double s) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(s));
+    drain();
+  }
+  /// Stops the loop, then the unit: the unit's table is then safe to read.
+  void finish() {
+    if (loop_) loop_->stop();
+    if (unit_) unit_->stop();
+  }
+
+  rt::Loop& loop() { return *loop_; }
+  UdpPlant& plant() { return *plant_; }
+  FaultyUnit& unit() { return *unit_; }
+  const std::vector<rt::LoopEvent>& events() const { return events_; }
+
+  void print_figures(const char* name) const {
+    const LinkFigures l = plant_->link_figures();
+    std::printf(
+        "[%s] cycles %llu fresh %llu missed %llu late %llu lost %llu dup %llu corrupt %llu "
+        "rejected %llu longest burst %llu; rtt p50 %.1f p99 %.1f p99.9 %.1f max %.1f us\n",
+        name, (unsigned long long)l.cycles, (unsigned long long)l.fresh,
+        (unsigned long long)l.missed, (unsigned long long)l.late, (unsigned long long)l.lost(),
+        (unsigned long long)l.duplicate, (unsigned long long)l.corrupt,
+        (unsigned long long)l.rejected, (unsigned long long)l.longest_missed_burst,
+        l.rtt.p50_s * 1e6, l.rtt.p99_s * 1e6, l.rtt.p999_s * 1e6, l.rtt.max_s * 1e6);
+  }
+
+ private:
+  void drain() {
+    rt::LoopEvent e;
+    while (loop_->events().try_pop(e)) events_.push_back(e);
+    rt::TelemetrySample s;
+    while (loop_->telemetry().try_pop(s)) {
+    }
+  }
+
+  std::unique_ptr<FaultyUnit> unit_;
+  std::unique_ptr<UdpPlant> plant_;
+  std::unique_ptr<rt::Loop> loop_;
+  std::vector<rt::LoopEvent> events_;
+  rt::RtPrivileges privileges_{};
+};
+
+}  // namespace shakelab::io::testing
