@@ -11,7 +11,7 @@ function(shakelab_gtest name)
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endfunction()
 
-foreach(sub engine storage api server telemetry integration e2e)
+foreach(sub engine io storage api server telemetry integration e2e)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

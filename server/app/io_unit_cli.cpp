@@ -26,7 +26,9 @@ struct IoUnitOptions {
   std::string listen = "127.0.0.1:9500";
   bool noise = false;
   std::uint64_t seed = 1;
-  int rt_priority = 70;
+  // Above the controller loop's default 80: when both share a machine, the loop busy-waits
+  // for the unit's answer, so the unit must be able to preempt it.
+  int rt_priority = 81;
 };
 
 std::atomic<bool> g_stop{false};
@@ -71,6 +73,7 @@ int run_io_unit(const IoUnitOptions& o) {
   io::serve_io_unit(unit, sock, g_stop, [&](const io::UnitEvent& e) {
     nlohmann::json j{{"event", io::to_string(e.type)},
                      {"t_s", static_cast<double>(e.wall_ns - t0) * 1e-9},
+                     {"monotonic_s", static_cast<double>(e.wall_ns) * 1e-9},
                      {"session", e.session_id},
                      {"mode", mode_name(e.mode)},
                      {"since_last_command_ms", e.since_last_command_s * 1e3},

@@ -2,8 +2,10 @@
 // Test support for the I/O link: the UdpPlant configuration that reaches an I/O-unit
 // emulator on a loopback port (faulty_unit.hpp serves one), and the two jobs the lockstep
 // comparison runs (an open-loop drive, an FL+TVC run on an in-process identification).
+#include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <thread>
 #include <vector>
@@ -84,6 +86,30 @@ inline std::unique_ptr<rt::Job> fl_tvc_job(double duration_s = 2.0) {
   in.fade_in_s = in.fade_out_s = 0.25;
   in.limits.frozen_cycles = 0;
   return jobs::build_run_job(in, jobs::KnownPlant::from(pp), &small_identification(), 2);
+}
+
+struct Diff {
+  double max_rel = 0.0;   // max |a - b| / max |a| over the signal
+  std::size_t equal = 0;  // samples equal bit for bit
+  std::size_t samples = 0;
+};
+
+inline Diff compare(const std::vector<double>& a, const std::vector<double>& b) {
+  Diff d;
+  d.samples = std::min(a.size(), b.size());
+  double peak = 0.0, err = 0.0;
+  for (std::size_t i = 0; i < d.samples; ++i) {
+    peak = std::max(peak, std::abs(a[i]));
+    err = std::max(err, std::abs(a[i] - b[i]));
+    d.equal += a[i] == b[i];
+  }
+  d.max_rel = peak > 0 ? err / peak : err;
+  return d;
+}
+
+inline void print_diff(const char* name, const char* sig, const Diff& d) {
+  std::printf("[lockstep] %-8s %-4s max |diff|/peak = %.3g, bit-identical %zu of %zu\n", name, sig,
+              d.max_rel, d.equal, d.samples);
 }
 
 inline rt::LoopConfig fast_loop() {

@@ -30,7 +30,8 @@ inline constexpr int kUnitPriority = 81;
 struct RigOptions {
   std::vector<FaultRule> rules;  ///< empty: a clean link
   std::uint64_t seed = 1;
-  int max_missed = 50;  ///< 5 ms
+  std::uint16_t external_unit_port = 0;  ///< non-zero: a unit elsewhere (a process), no thread
+  int max_missed = 50;                   ///< 5 ms
   double reply_timeout_s = 80e-6;
   IoUnitConfig unit = [] {
     IoUnitConfig c = unit_config();
@@ -42,8 +43,12 @@ struct RigOptions {
 class RealtimeRig {
  public:
   explicit RealtimeRig(const RigOptions& o = {}) {
-    unit_ = std::make_unique<FaultyUnit>(o.unit, o.rules, o.seed, kUnitPriority);
-    UdpPlantConfig pc = plant_config(unit_->port(), proto::SessionMode::kRealtime);
+    std::uint16_t port = o.external_unit_port;
+    if (port == 0) {
+      unit_ = std::make_unique<FaultyUnit>(o.unit, o.rules, o.seed, kUnitPriority);
+      port = unit_->port();
+    }
+    UdpPlantConfig pc = plant_config(port, proto::SessionMode::kRealtime);
     pc.max_missed = o.max_missed;
     pc.reply_timeout_s = o.reply_timeout_s;
     plant_ = std::make_unique<UdpPlant>(pc);
@@ -54,9 +59,8 @@ class RealtimeRig {
     lc.lock_memory = false;
     loop_ = std::make_unique<rt::Loop>(*plant_, lc);
     privileges_ = loop_->start();
-    if (!privileges_.sched_fifo || !unit_->fifo()) {
-      std::printf("[rig] SCHED_FIFO not granted (loop %d, unit %d): timing at normal priority\n",
-                  privileges_.sched_fifo, unit_->fifo());
+    if (!privileges_.sched_fifo || (unit_ && !unit_->fifo())) {
+      std::printf("[rig] SCHED_FIFO not granted: timing at normal priority\n");
     }
   }
   ~RealtimeRig() { finish(); }
@@ -127,5 +131,51 @@ class RealtimeRig {
   std::vector<rt::LoopEvent> events_;
   rt::RtPrivileges privileges_{};
 };
+
+inline constexpr double kStroke = 0.14;
+
+inline double max_abs_finite(const std::vector<double>& v, std::size_t n) {
+  double m = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (std::isfinite(v[i])) m = std::max(m, std::abs(v[i]));
+  return m;
+}
+
+// The common end of an io trip: aborted for `io` before its end, the planned stop's command
+// ramped to exactly 0 V, every fresh reading inside the stroke, the trip event, the loop in
+// fault until reset; and, when the unit is a thread of the test and still alive, its table at
+// rest inside the stroke.
+inline void expect_io_stop(RealtimeRig& rig, const rt::Job& job, bool unit_alive = true) {
+  EXPECT_EQ(job.status, rt::JobStatus::kAborted);
+  EXPECT_EQ(job.abort.trip.reason, rt::TripReason::kIo) << rt::to_string(job.abort.trip.reason);
+  EXPECT_LT(job.samples_executed, job.setpoints.size());
+  EXPECT_TRUE(job.abort.settled);
+  const rt::Recording& r = job.recording;
+  ASSERT_GT(r.samples, job.samples_executed);
+  // The planned stop: from the trip, the last command ramps to exactly 0 V without a step.
+  EXPECT_EQ(r.u[r.samples - 1], 0.0);
+  for (std::size_t i = job.samples_executed; i < r.samples; ++i) {
+    ASSERT_LE(std::abs(r.u[i]), std::abs(r.u[job.samples_executed - 1]) + 0.5) << i;
+  }
+  EXPECT_LT(max_abs_finite(r.x, r.samples), kStroke);
+  bool trip_event = false;
+  for (const auto& e : rig.events()) {
+    trip_event |= e.type == rt::LoopEventType::kInterlockTrip && e.reason == rt::TripReason::kIo;
+  }
+  EXPECT_TRUE(trip_event);
+  // In fault until reset, then idle.
+  EXPECT_EQ(rig.loop().state(), rt::LoopState::kFault);
+  rig.hold(0.3);
+  EXPECT_EQ(rig.loop().state(), rt::LoopState::kFault);
+  ASSERT_TRUE(rig.loop().reset_fault());
+  rig.hold(0.05);
+  EXPECT_EQ(rig.loop().state(), rt::LoopState::kIdle);
+  rig.finish();
+  if (unit_alive) {
+    const auto& s = rig.unit().unit().plant().true_state();
+    EXPECT_LT(std::abs(s.x_m[0]), kStroke) << "inside the stroke";
+    EXPECT_LT(std::abs(s.v_m_s[0]), 0.02) << "at rest";
+  }
+}
 
 }  // namespace shakelab::io::testing

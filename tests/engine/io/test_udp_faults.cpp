@@ -17,53 +17,11 @@
 namespace shakelab::io {
 namespace {
 
+using testing::expect_io_stop;
 using testing::RealtimeRig;
 using testing::RigOptions;
 using Rule = testing::FaultRule;
 using testing::Dir;
-
-constexpr double kStroke = 0.14;
-
-double max_abs_finite(const std::vector<double>& v, std::size_t n) {
-  double m = 0.0;
-  for (std::size_t i = 0; i < n; ++i)
-    if (std::isfinite(v[i])) m = std::max(m, std::abs(v[i]));
-  return m;
-}
-
-// The common end of an io trip.
-void expect_io_stop(RealtimeRig& rig, const rt::Job& job, bool unit_alive = true) {
-  EXPECT_EQ(job.status, rt::JobStatus::kAborted);
-  EXPECT_EQ(job.abort.trip.reason, rt::TripReason::kIo) << rt::to_string(job.abort.trip.reason);
-  EXPECT_LT(job.samples_executed, job.setpoints.size());
-  EXPECT_TRUE(job.abort.settled);
-  const rt::Recording& r = job.recording;
-  ASSERT_GT(r.samples, job.samples_executed);
-  // The planned stop: from the trip, the last command ramps to exactly 0 V without a step.
-  EXPECT_EQ(r.u[r.samples - 1], 0.0);
-  for (std::size_t i = job.samples_executed; i < r.samples; ++i) {
-    ASSERT_LE(std::abs(r.u[i]), std::abs(r.u[job.samples_executed - 1]) + 0.5) << i;
-  }
-  EXPECT_LT(max_abs_finite(r.x, r.samples), kStroke);
-  bool trip_event = false;
-  for (const auto& e : rig.events()) {
-    trip_event |= e.type == rt::LoopEventType::kInterlockTrip && e.reason == rt::TripReason::kIo;
-  }
-  EXPECT_TRUE(trip_event);
-  // In fault until reset, then idle.
-  EXPECT_EQ(rig.loop().state(), rt::LoopState::kFault);
-  rig.hold(0.3);
-  EXPECT_EQ(rig.loop().state(), rt::LoopState::kFault);
-  ASSERT_TRUE(rig.loop().reset_fault());
-  rig.hold(0.05);
-  EXPECT_EQ(rig.loop().state(), rt::LoopState::kIdle);
-  rig.finish();
-  if (unit_alive) {
-    const auto& s = rig.unit().unit().plant().true_state();
-    EXPECT_LT(std::abs(s.x_m[0]), kStroke) << "inside the stroke";
-    EXPECT_LT(std::abs(s.v_m_s[0]), 0.02) << "at rest";
-  }
-}
 
 std::unique_ptr<rt::Job> run_job(double s = 2.0) { return testing::fl_tvc_job(s); }
 

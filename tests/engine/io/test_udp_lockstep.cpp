@@ -15,26 +15,9 @@
 namespace shakelab::io {
 namespace {
 
+using testing::compare;
+using testing::Diff;
 using testing::FaultyUnit;
-
-struct Diff {
-  double max_rel = 0.0;   // max |a - b| / max |a| over the signal
-  std::size_t equal = 0;  // samples equal bit for bit
-  std::size_t samples = 0;
-};
-
-Diff compare(const std::vector<double>& a, const std::vector<double>& b) {
-  Diff d;
-  d.samples = std::min(a.size(), b.size());
-  double peak = 0.0, err = 0.0;
-  for (std::size_t i = 0; i < d.samples; ++i) {
-    peak = std::max(peak, std::abs(a[i]));
-    err = std::max(err, std::abs(a[i] - b[i]));
-    d.equal += a[i] == b[i];
-  }
-  d.max_rel = peak > 0 ? err / peak : err;
-  return d;
-}
 
 struct Pair {
   std::unique_ptr<rt::Job> sim, udp;
@@ -65,11 +48,6 @@ void expect_same_time_axis(const rt::Recording& a, const rt::Recording& b) {
   for (std::size_t i = 0; i < a.samples; ++i) ASSERT_EQ(a.t[i], b.t[i]) << i;
 }
 
-void print(const char* name, const char* sig, const Diff& d) {
-  std::printf("[lockstep] %-8s %-4s max |diff|/peak = %.3g, bit-identical %zu of %zu\n", name, sig,
-              d.max_rel, d.equal, d.samples);
-}
-
 TEST(UdpLockstep, OpenLoopDriveMatchesTheSimulator) {
   const NoiseSettings noise{true, 5};  // the unit's noise, seeded per job like the simulator's
   const Pair p = run_both([] { return testing::open_loop_job(); }, noise);
@@ -83,7 +61,7 @@ TEST(UdpLockstep, OpenLoopDriveMatchesTheSimulator) {
                             {"ysp", &a.ysp, &b.ysp},
                             {"err", &a.err, &b.err}}) {
     const Diff d = compare(*x, *y);
-    print("open", name, d);
+    testing::print_diff("open", name, d);
     EXPECT_LE(d.max_rel, 2.3e-16 * 2) << name;  // one rounding of each sample, relative to peak
   }
   EXPECT_EQ(p.link.missed, 0u);
@@ -103,7 +81,7 @@ TEST(UdpLockstep, FlTvcRunMatchesTheSimulator) {
                             {"err", &a.err, &b.err},
                             {"dp", &a.dp, &b.dp}}) {
     const Diff d = compare(*x, *y);
-    print("fl_tvc", name, d);
+    testing::print_diff("fl_tvc", name, d);
     EXPECT_LE(d.max_rel, 1e-9) << name;
   }
   const auto ma = jobs::run_metrics(*p.sim, 1e-4);
