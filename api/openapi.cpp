@@ -354,7 +354,7 @@ json schemas() {
        {"progress", num_range("", 0, false, 1)},
        {"metrics", nullable(ref("RunMetrics"))},
        {"abort_reason", nullable(str_enum({"stroke", "velocity", "pressure", "saturation",
-                                           "rms_error", "sensor", "deadline", "operator"},
+                                           "rms_error", "sensor", "deadline", "operator", "io"},
                                           ""))},
        {"abort_detail", nullable({{"type", "string"}})},
        {"abort_time_s", nullable(num(""))},
@@ -378,10 +378,12 @@ json schemas() {
   s["LoopFigures"] = {{"type", "object"},
                       {"description",
                        "cycle compute time and wake-up lateness percentiles (us), "
-                       "overruns, longest overrun burst"}};
+                       "overruns, longest overrun burst; with a hardware plant, io: the I/O "
+                       "link's cycles, fresh, missed, late, lost, duplicate, corrupt and "
+                       "rejected frames and its round trip rtt_us (docs/io-protocol.md)"}};
   s["Table"] =
       object({{"state", str_enum({"idle", "identifying", "running", "fault"}, "")},
-              {"plant", {{"type", "string"}}},
+              {"plant", str_enum({"simulated", "udp"}, "")},
               {"pace", str_enum({"fast", "realtime"}, "")},
               {"table_name", {{"type", "string"}, {"description", "this server's table"}}},
               {"current_job", nullable(object({{"type", str_enum({"identification", "run"}, "")},
@@ -398,7 +400,7 @@ json schemas() {
              {"state", "plant", "pace"}, false);
   s["Health"] = object({{"status", str_enum({"ok"}, "")},
                         {"version", {{"type", "string"}}},
-                        {"plant", {{"type", "string"}}}},
+                        {"plant", str_enum({"simulated", "udp"}, "")}},
                        {"status"}, false);
   auto list_of = [](const char* item) {
     return object({{"items", {{"type", "array"}, {"items", ref(item)}}},

@@ -29,7 +29,8 @@ int main(int argc, char** argv) {
       "  shakelab version");
 
   ServeOptions serve;
-  auto* s = app.add_subcommand("serve", "Run the lab server on the simulated plant.");
+  auto* s = app.add_subcommand(
+      "serve", "Run the lab server on the simulated plant or on an I/O unit over UDP.");
   s->add_option("--config", serve.config_file, "Configuration file (JSON with comments)")
       ->check(CLI::ExistingFile);
   s->add_option("--bind", serve.bind, "Address to listen on (default 127.0.0.1)");
@@ -45,12 +46,16 @@ int main(int argc, char** argv) {
                 "postgresql://USER@HOST:PORT/DB, password from PGPASSFILE or ~/.pgpass");
   s->add_option("--table-name", serve.table_name,
                 "This table's name in a shared archive (default table-1)");
+  s->add_option("--plant", serve.plant,
+                "simulated | udp://HOST:PORT (an I/O unit, e.g. shakelab io-unit; overrides "
+                "plant.kind and plant.udp.unit)");
   s->add_option("--port-file", serve.port_file,
                 "Write the port actually bound to this file (for tests using --port 0)");
   s->footer(
       "Examples:\n"
       "  shakelab serve                         # 127.0.0.1:8080, ./data, fast pacing\n"
       "  shakelab serve --config config/shakelab.jsonc --port 0 --port-file /tmp/port\n"
+      "  shakelab serve --plant udp://127.0.0.1:9500   # after: shakelab io-unit\n"
       "The first start creates DATA_DIR/engineer.token (mode 0600) holding an engineer token.");
 
   auto reproduce = add_reproduce_subcommand(app);

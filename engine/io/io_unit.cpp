@@ -31,6 +31,8 @@ const char* to_string(UnitEventType t) noexcept {
       return "session_refused";
     case UnitEventType::kWatchdogTripped:
       return "watchdog_tripped";
+    case UnitEventType::kLockstepTimeout:
+      return "lockstep_timeout";
     case UnitEventType::kStopRequested:
       return "stop_requested";
     case UnitEventType::kValveAtZero:
@@ -307,11 +309,11 @@ void IoUnit::begin_stop(UnitEventType why, std::int64_t now) noexcept {
 
 void IoUnit::on_time(std::int64_t now) noexcept {
   if (state_ == proto::UnitState::kActive) {
-    const double limit =
-        mode_ == proto::SessionMode::kRealtime ? cfg_.watchdog_s : cfg_.lockstep_timeout_s;
-    if (now - last_cmd_ns_ > ns(limit)) {
+    const bool realtime = mode_ == proto::SessionMode::kRealtime;
+    if (now - last_cmd_ns_ > ns(realtime ? cfg_.watchdog_s : cfg_.lockstep_timeout_s)) {
+      // The same safe state either way; a lockstep controller between jobs is merely idle.
       watchdog_tripped_ = true;
-      begin_stop(UnitEventType::kWatchdogTripped, now);
+      begin_stop(realtime ? UnitEventType::kWatchdogTripped : UnitEventType::kLockstepTimeout, now);
     }
   }
   if (!stepping_ || now < own_t0_ns_) return;

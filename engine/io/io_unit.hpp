@@ -47,7 +47,8 @@ struct IoUnitConfig {
 enum class UnitEventType : std::uint8_t {
   kSessionOpened,
   kSessionRefused,
-  kWatchdogTripped,  ///< no valid command for watchdog_s (lockstep: lockstep_timeout_s)
+  kWatchdogTripped,  ///< realtime: no valid command for watchdog_s
+  kLockstepTimeout,  ///< lockstep: none for lockstep_timeout_s (controller idle or gone)
   kStopRequested,    ///< a command with the stop flag
   kValveAtZero,      ///< the ramp reached 0 V
   kTableAtRest,      ///< after a trip or stop: the table at rest, stepping ends

@@ -23,6 +23,7 @@ inline void cpu_relax() noexcept {
 
 constexpr std::int64_t kHelloRetryNs = 50'000'000;
 constexpr std::int64_t kLockstepSpinNs = 30'000;  // spin this long before sleeping in poll
+constexpr std::int64_t kReplySpinNs = 50'000;     // realtime: the same, within the deadline
 
 std::int64_t to_ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
 
@@ -230,19 +231,27 @@ void UdpPlant::advance() noexcept {
 bool UdpPlant::wait_reply(std::uint64_t k, std::int64_t t_send) noexcept {
   const bool lockstep = cfg_.mode == proto::SessionMode::kLockstep && !io_fault_;
   if (!lockstep) {
-    // Realtime (and a lockstep link already lost): busy-poll until the reply deadline. A link
-    // silent for 100 cycles in fault is only looked at, not waited for: the loop holding a
-    // table in fault must not spin for a unit that is gone.
+    // Realtime (and a lockstep link already lost): busy-poll for the usual round trip, then
+    // sleep in the kernel until the datagram or the reply deadline. Spinning all the way would
+    // keep a real-time thread on the CPU for most of every period whenever the unit is slow,
+    // and the kernel's real-time throttling then stops it for tens of milliseconds. A link
+    // silent for 100 cycles in fault is only looked at, not waited for.
     const bool gone = io_fault_ && streak_ > 100;
     const std::int64_t deadline = gone ? t_send : t_send + to_ns(cfg_.reply_timeout_s);
+    const std::int64_t spin_until = std::min(deadline, t_send + kReplySpinNs);
     for (;;) {
       const long n = sock_.receive(rx_);
       if (n >= 0) {
         if (take(n, k, t_send) == 1) return true;
         continue;
       }
-      if (monotonic_ns() >= deadline) return false;
-      cpu_relax();
+      const std::int64_t now = monotonic_ns();
+      if (now >= deadline) return false;
+      if (now < spin_until) {
+        cpu_relax();
+      } else {
+        (void)sock_.wait_readable(deadline - now);
+      }
     }
   }
   const std::int64_t give_up = t_send + to_ns(cfg_.lockstep_timeout_s);

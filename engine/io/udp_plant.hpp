@@ -5,8 +5,10 @@
 ///
 /// Per cycle, advance() sends the command of cycle k and waits for the unit's reading that
 /// answers it, which read() returns in cycle k+1:
-///  - realtime session: busy-polls a non-blocking socket until reply_timeout_s after the
-///    send. A reading not back by then is missed: read() returns the last good one again,
+///  - realtime session: busy-polls a non-blocking socket for 50 us after the send, then
+///    sleeps in ppoll until the datagram or reply_timeout_s after the send (a thread spinning
+///    through every period would be throttled by the kernel). A reading not back by then is
+///    missed: read() returns the last good one again,
 ///    flagged with Measurements::stale_cycles and counted; max_missed in a row, a unit that
 ///    is not following commands (its watchdog, a stop) or no session at all set
 ///    Measurements::io_fault (the `io` interlock). From the fault until reset(), only fresh

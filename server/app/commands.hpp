@@ -19,6 +19,7 @@ struct ServeOptions {
   std::optional<std::string> pace;
   std::optional<std::string> archive;     ///< overrides server.archive
   std::optional<std::string> table_name;  ///< overrides table.name
+  std::optional<std::string> plant;  ///< "simulated" | "udp://HOST:PORT"
   std::string port_file;
 };
 

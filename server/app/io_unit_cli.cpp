@@ -117,8 +117,9 @@ std::function<int()> add_io_unit_subcommand(CLI::App& app) {
       ->check(CLI::Range(0, 99))
       ->capture_default_str();
   u->footer(
-      "Events are printed to stdout as JSON lines (listening, session_opened, watchdog_tripped,\n"
-      "valve_at_zero, table_at_rest, exit). SIGINT or SIGTERM stops it.\n"
+      "Events are printed to stdout as JSON lines (listening, session_opened, session_refused,\n"
+      "watchdog_tripped, lockstep_timeout, stop_requested, valve_at_zero, table_at_rest, exit).\n"
+      "SIGINT or SIGTERM stops it.\n"
       "Examples:\n"
       "  shakelab io-unit --listen 127.0.0.1:9500\n"
       "  shakelab io-unit --config config/shakelab.jsonc --listen 127.0.0.1:9500 --noise --seed 7");

@@ -1,10 +1,20 @@
 #include "server/app/plant_factory.hpp"
 
 #include "engine/io/simulated_plant.hpp"
+#include "engine/io/udp_plant.hpp"
 
 namespace shakelab::server {
 
 PlantParts make_plant(const Config& config) {
+  if (config.plant_io.kind == "udp") {
+    auto udp = std::make_unique<io::UdpPlant>(udp_plant_config(config));
+    udp->connect();
+    PlantParts parts;
+    parts.link = udp.get();
+    parts.kind = "udp";
+    parts.plant = std::move(udp);
+    return parts;
+  }
   auto sim = std::make_unique<io::SimulatedPlant>(config.plant);
   PlantParts parts;
   parts.simulation = sim.get();

@@ -293,8 +293,9 @@ void Service::start() {
   // The composition root: the one place that chooses the plant and builds the loop over it.
   m.plant = make_plant(m.cfg);
   m.loop = std::make_unique<rt::Loop>(*m.plant.plant, loop_config(m.cfg));
-  m.lab = std::make_unique<lab::Lab>(m.cfg, *m.archive, *m.hub,
-                                     lab::TableParts{*m.loop, *m.plant.plant, m.plant.simulation});
+  m.lab = std::make_unique<lab::Lab>(
+      m.cfg, *m.archive, *m.hub,
+      lab::TableParts{*m.loop, *m.plant.plant, m.plant.simulation, m.plant.link, m.plant.kind});
 
   m.web_root = m.cfg.server.web_root.empty()
                    ? (fs::path(SHAKELAB_SOURCE_DIR) / "clients" / "web").string()
@@ -353,9 +354,7 @@ void Service::stop() {
 
 unsigned short Service::port() const { return impl_->listener ? impl_->listener->port() : 0; }
 std::string Service::database_path() const { return impl_->db_path; }
-const char* Service::plant_kind() const {
-  return impl_->plant.plant ? io::to_string(impl_->plant.plant->kind()) : "none";
-}
+const char* Service::plant_kind() const { return impl_->plant.plant ? impl_->plant.kind : "none"; }
 const http::Router& Service::router() const { return *impl_->router; }
 
 }  // namespace shakelab::server

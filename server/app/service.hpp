@@ -26,7 +26,7 @@ class Service {
   void stop();
   [[nodiscard]] unsigned short port() const;
   [[nodiscard]] std::string database_path() const;
-  /// "simulated" | "hardware": the kind of the plant the configuration built.
+  /// "simulated" | "udp": the kind of the plant the configuration built.
   [[nodiscard]] const char* plant_kind() const;
   /// The route table, for the OpenAPI completeness test.
   [[nodiscard]] const http::Router& router() const;

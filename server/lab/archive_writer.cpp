@@ -3,6 +3,7 @@
 #include "api/mapping.hpp"
 
 #include "server/lab/codec.hpp"
+#include "server/lab/link_views.hpp"
 
 namespace shakelab::server::lab {
 using storage::now_rfc3339;
@@ -51,7 +52,7 @@ storage::RunStatus ArchiveWriter::run_finished(std::int64_t id, rt::Job& done,
     case rt::JobStatus::kAborted:
       rr.status = storage::RunStatus::kAborted;
       rr.abort_reason = rt::to_string(done.abort.trip.reason);
-      rr.abort_detail = api::trip_detail(done.abort.trip);
+      rr.abort_detail = trip_text(done.abort.trip, link_);
       rr.abort_time_s = static_cast<double>(done.abort.at_sample) * dt;
       break;
     default:

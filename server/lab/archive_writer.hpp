@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/io/link_figures.hpp"
 #include "engine/rt/job.hpp"
 #include "engine/sysid/identification_result.hpp"
 #include "storage/archive.hpp"
@@ -15,7 +16,9 @@ namespace shakelab::server::lab {
 
 class ArchiveWriter {
  public:
-  explicit ArchiveWriter(storage::Archive& archive) : archive_(archive) {}
+  /// `link`: the I/O link of a hardware plant, for the detail of an io abort (may be null).
+  explicit ArchiveWriter(storage::Archive& archive, const io::LinkMonitor* link = nullptr)
+      : archive_(archive), link_(link) {}
 
   void identification_running(std::int64_t id);
   void identification_completed(std::int64_t id, const sysid::IdentificationResult& result);
@@ -32,6 +35,7 @@ class ArchiveWriter {
 
  private:
   storage::Archive& archive_;
+  const io::LinkMonitor* link_;
 };
 
 }  // namespace shakelab::server::lab

@@ -10,6 +10,7 @@
 #include "engine/jobs/plan.hpp"
 #include "engine/jobs/plant_setup.hpp"
 #include "engine/jobs/reference.hpp"
+#include "server/lab/link_views.hpp"
 #include "server/lab/settings.hpp"
 
 namespace shakelab::server::lab {
@@ -17,10 +18,11 @@ using nlohmann::json;
 
 namespace {
 
-std::optional<Fault> fault_of(rt::JobStatus status, const rt::AbortInfo& abort) {
+std::optional<Fault> fault_of(rt::JobStatus status, const rt::AbortInfo& abort,
+                              const io::LinkMonitor* link) {
   if (status != rt::JobStatus::kAborted || abort.trip.reason == rt::TripReason::kOperator)
     return std::nullopt;
-  return Fault{rt::to_string(abort.trip.reason), api::trip_detail(abort.trip),
+  return Fault{rt::to_string(abort.trip.reason), trip_text(abort.trip, link),
                storage::now_rfc3339()};
 }
 
@@ -85,10 +87,10 @@ JobEnd JobWork::identification(std::int64_t id, JobControl& control) {
         plan, cfg_.plant, control.executor(),
         hooks(control, {req.simulation.noise, req.simulation.seed}, std::nullopt)));
   } catch (const jobs::JobStopped& e) {
-    const std::string why = "identification stopped: " + api::trip_detail(e.abort.trip);
+    const std::string why = "identification stopped: " + trip_text(e.abort.trip, link_);
     spdlog::error("identification {} failed: {}", id, why);
     writer_.identification_failed(id, why);
-    return {"failed", fault_of(e.status, e.abort)};
+    return {"failed", fault_of(e.status, e.abort, link_)};
   }
   writer_.identification_completed(id, *result);
   identifications_.put(id, result);
@@ -140,7 +142,7 @@ JobEnd JobWork::run(std::int64_t id, JobControl& control) {
                      {"status", rt::to_string(p.status)}});
     metrics["iterations"] = std::move(log);
   }
-  const auto fault = fault_of(done.status, done.abort);
+  const auto fault = fault_of(done.status, done.abort, link_);
   const auto status = writer_.run_finished(id, done, metrics, dt);
   spdlog::info("run {} {}: rms error {:.4f} m/s^2 over {:.2f} s", id, storage::to_string(status),
                m.accel_error_rms_m_s2, m.duration_s);

@@ -4,6 +4,7 @@
 /// through the scheduler's executor, archive the outcome. Worker thread only.
 #include <optional>
 
+#include "engine/io/link_figures.hpp"
 #include "engine/io/simulation_control.hpp"
 #include "engine/jobs/plan.hpp"
 #include "server/config/config.hpp"
@@ -17,13 +18,15 @@ namespace shakelab::server::lab {
 class JobWork {
  public:
   /// `simulation` is null on a hardware plant (no noise options; admission refused them).
+  /// `link` is the I/O link of a hardware plant (null on the simulator): trip texts use it.
   JobWork(const Config& cfg, storage::Archive& archive, IdentificationCache& identifications,
-          io::SimulationControl* simulation)
+          io::SimulationControl* simulation, const io::LinkMonitor* link = nullptr)
       : cfg_(cfg),
         archive_(archive),
-        writer_(archive),
+        writer_(archive, link),
         identifications_(identifications),
-        simulation_(simulation) {}
+        simulation_(simulation),
+        link_(link) {}
 
   JobEnd operator()(const JobTicket& t, JobControl& control);
   /// Archives a failure (an exception out of operator()).
@@ -41,6 +44,7 @@ class JobWork {
   ArchiveWriter writer_;
   IdentificationCache& identifications_;
   io::SimulationControl* simulation_;
+  const io::LinkMonitor* link_;
 };
 
 }  // namespace shakelab::server::lab

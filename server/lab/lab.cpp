@@ -7,6 +7,7 @@
 #include "api/problem.hpp"
 #include "api/run_request.hpp"
 #include "engine/jobs/job_memory.hpp"
+#include "server/lab/link_views.hpp"
 #include "server/lab/settings.hpp"
 #include "server/telemetry/hub.hpp"
 #include "storage/errors.hpp"
@@ -38,17 +39,18 @@ Lab::Lab(const Config& cfg, storage::Archive& archive, telemetry::Hub& hub, Tabl
       loop_(table.loop),
       plant_(table.plant),
       simulation_(table.simulation),
+      plant_kind_(table.plant_kind),
       identifications_(archive),
-      work_(cfg_, archive, identifications_, table.simulation),
+      work_(cfg_, archive, identifications_, table.simulation, table.link),
       scheduler_(
           table.loop, [this](const JobTicket& t, JobControl& c) { return work_(t, c); },
           [this](const JobTicket& t, const std::string& why) { work_.fail(t, why); },
           [this] { broadcast_state(); }),
       views_({archive, scheduler_, table.loop, identifications_, plant_kind(), cfg_.server.pace,
-              cfg_.plant.dt_s}),
+              cfg_.plant.dt_s, table.link}),
       pump_(
-          table.loop, hub, [this] { return views_.current_job(); }, [this] { broadcast_state(); }) {
-}
+          table.loop, hub, [this] { return views_.current_job(); }, [this] { broadcast_state(); },
+          [link = table.link](const rt::Trip& t) { return trip_text(t, link); }) {}
 
 Lab::~Lab() { stop(); }
 
@@ -155,6 +157,10 @@ json Lab::start_run(const json& body, const http::Caller& who) {
                        cfg_.plant.dt_s, settle_cycles(cfg_)),
       cfg_.server.job_memory_budget_bytes, "/spec_id", "a run of this spec");
   check_simulation_allowed(rq.simulation.has_value());
+  if (rq.pace == api::Pace::kFast && !plant_.supports_fast_pacing())
+    throw api::conflict(std::string("the plant is ") + plant_kind() +
+                        " in realtime sessions: a fast-paced run needs simulated time (the "
+                        "simulator, or an emulator in lockstep: start the server with --pace fast)");
   const bool needs_ident = spec.controller.config.kind != control::ControllerKind::kOpenLoop;
   auto slot = scheduler_.admit(rt::JobKind::kRun);
   std::optional<std::int64_t> ident_id = rq.identification_id;

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/io/link_figures.hpp"
 #include "engine/io/plant.hpp"
 #include "engine/io/simulation_control.hpp"
 #include "engine/rt/loop.hpp"
@@ -28,11 +29,14 @@ class Hub;
 namespace shakelab::server::lab {
 
 /// The table the composition root (server/app) builds and hands in: the loop that owns the
-/// plant, the plant itself (for its kind) and, on a simulator only, its simulation control.
+/// plant, the plant itself, on a simulator only its simulation control, and on a plant with an
+/// I/O link its figures.
 struct TableParts {
   rt::Loop& loop;
   const io::Plant& plant;
   io::SimulationControl* simulation = nullptr;
+  const io::LinkMonitor* link = nullptr;  ///< a plant with an I/O link: its figures
+  const char* plant_kind = "simulated";   ///< config plant.kind
 };
 
 class Lab {
@@ -53,8 +57,8 @@ class Lab {
   nlohmann::json reset_table();
 
   [[nodiscard]] const Views& views() const { return views_; }
-  /// "simulated" | "hardware", from the plant.
-  [[nodiscard]] const char* plant_kind() const { return io::to_string(plant_.kind()); }
+  /// "simulated" | "udp", as configured.
+  [[nodiscard]] const char* plant_kind() const { return plant_kind_; }
   /// The telemetry state message of the table now.
   [[nodiscard]] std::string state_message() const;
 
@@ -69,6 +73,7 @@ class Lab {
   rt::Loop& loop_;
   const io::Plant& plant_;
   io::SimulationControl* simulation_;
+  const char* plant_kind_;
   IdentificationCache identifications_;
   JobWork work_;
   JobScheduler scheduler_;

@@ -4,6 +4,7 @@
 
 #include "api/problem.hpp"
 #include "server/lab/codec.hpp"
+#include "server/lab/link_views.hpp"
 
 namespace shakelab::server::lab {
 using nlohmann::json;
@@ -114,6 +115,7 @@ json Views::table() const {
   j["table_name"] = s_.archive.table_name();
   j["loop"]["paced_cycles"] = s.paced_cycles;
   j["loop"]["telemetry_dropped"] = s_.loop.telemetry_dropped();
+  if (s_.link != nullptr) j["loop"]["io"] = link_json(s_.link->link_figures());
   return j;
 }
 
@@ -221,6 +223,7 @@ std::string Views::metrics_text() const {
   };
   q("shakelab_loop_compute_seconds", s.compute);
   q("shakelab_loop_lateness_seconds", s.lateness);
+  if (s_.link != nullptr) write_link_metrics(o, s_.link->link_figures());
   o << "# TYPE shakelab_table_state gauge\n";
   const auto st = s_.scheduler.state();
   for (auto n :

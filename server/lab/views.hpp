@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "api/mapping.hpp"
+#include "engine/io/link_figures.hpp"
 #include "engine/rt/loop.hpp"
 #include "server/lab/identification_cache.hpp"
 #include "server/lab/job_scheduler.hpp"
@@ -23,9 +24,10 @@ class Views {
     const JobScheduler& scheduler;
     const rt::Loop& loop;
     const IdentificationCache& identifications;
-    std::string plant_kind;  ///< "simulated" | "hardware"
+    std::string plant_kind;  ///< "simulated" | "udp"
     std::string pace;        ///< the server's configured pace
     double dt_s = 1e-4;
+    const io::LinkMonitor* link = nullptr;  ///< a plant with an I/O link: loop.io, shakelab_io_*
   };
   explicit Views(Sources s) : s_(std::move(s)) {}
 

@@ -10,11 +10,13 @@ namespace {
 constexpr auto kIdlePeriod = std::chrono::milliseconds(2);
 }  // namespace
 
-Pump::Pump(rt::Loop& loop, Hub& hub, CurrentJob current_job, StateChanged state_changed)
+Pump::Pump(rt::Loop& loop, Hub& hub, CurrentJob current_job, StateChanged state_changed,
+           TripDetail trip_detail)
     : loop_(loop),
       hub_(hub),
       current_job_(std::move(current_job)),
       state_changed_(std::move(state_changed)),
+      trip_detail_(std::move(trip_detail)),
       buf_(4096) {
   out_.reserve(buf_.size());
 }
@@ -93,7 +95,7 @@ bool Pump::drain_events() {
       case rt::LoopEventType::kInterlockTrip:
         v.event = "interlock_trip";
         v.reason = rt::to_string(ev.reason);
-        v.detail = api::trip_detail(rt::Trip{ev.reason, ev.value, ev.limit, ev.channel});
+        v.detail = trip_detail_(rt::Trip{ev.reason, ev.value, ev.limit, ev.channel});
         break;
       case rt::LoopEventType::kFaultCleared:
         v.event = "fault_cleared";

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <functional>
 #include <optional>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -21,8 +22,11 @@ class Pump {
   using CurrentJob = std::function<std::optional<api::JobRef>()>;
   /// Called when the loop's state changes (the table's state message follows from it).
   using StateChanged = std::function<void()>;
+  /// The detail text of an interlock trip (the lab adds what a hardware link saw).
+  using TripDetail = std::function<std::string(const rt::Trip&)>;
 
-  Pump(rt::Loop& loop, Hub& hub, CurrentJob current_job, StateChanged state_changed);
+  Pump(rt::Loop& loop, Hub& hub, CurrentJob current_job, StateChanged state_changed,
+       TripDetail trip_detail = api::trip_detail);
   ~Pump();  ///< stop()
   Pump(const Pump&) = delete;
   Pump& operator=(const Pump&) = delete;
@@ -40,6 +44,7 @@ class Pump {
   Hub& hub_;
   CurrentJob current_job_;
   StateChanged state_changed_;
+  TripDetail trip_detail_;
   std::vector<rt::TelemetrySample> buf_;
   std::vector<Sample> out_;
   std::atomic<bool> stop_{false};

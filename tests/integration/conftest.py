@@ -48,8 +48,10 @@ def binary() -> Path:
 class Server:
     """One running `shakelab serve` process and a small client bound to it."""
 
-    def __init__(self, data_dir: Path, config: dict | None = None, pace: str = "fast"):
+    def __init__(self, data_dir: Path, config: dict | None = None, pace: str = "fast",
+                 extra_args: tuple = ()):
         self.data_dir = Path(data_dir)
+        self.extra_args = list(extra_args)
         self.data_dir.mkdir(parents=True, exist_ok=True)
         self.config_file = None
         if config is not None:
@@ -69,6 +71,7 @@ class Server:
                 "--data-dir", str(self.data_dir), "--pace", self.pace, "--log-level", "warn"]
         if self.config_file:
             args += ["--config", str(self.config_file)]
+        args += self.extra_args
         self.log = open(self.data_dir / "server.log", "ab")
         self.proc = subprocess.Popen(args, stdout=self.log, stderr=subprocess.STDOUT)
         deadline = time.monotonic() + timeout_s
@@ -197,8 +200,8 @@ def make_server(tmp_path):
     """Factory of servers stopped at the end of the test: make_server(config=..., subdir=...)."""
     started = []
 
-    def make(config=None, subdir="data", pace="fast"):
-        s = Server(tmp_path / subdir, config=config, pace=pace).start()
+    def make(config=None, subdir="data", pace="fast", extra_args=()):
+        s = Server(tmp_path / subdir, config=config, pace=pace, extra_args=extra_args).start()
         started.append(s)
         return s
 
