@@ -35,22 +35,7 @@ int run_serve(const ServeOptions& o) {
     storage::validate_table_name(*o.table_name);
     cfg.table.name = *o.table_name;
   }
-  if (o.plant) {
-    const std::string udp = "udp://";
-    if (*o.plant == "simulated") {
-      cfg.plant_io.kind = "simulated";
-    } else if (o.plant->rfind(udp, 0) == 0) {
-      cfg.plant_io.kind = "udp";
-      cfg.plant_io.udp.unit = o.plant->substr(udp.size());
-      try {
-        (void)io::Endpoint::parse(cfg.plant_io.udp.unit);
-      } catch (const std::exception& e) {
-        throw std::runtime_error(std::string("--plant: ") + e.what());
-      }
-    } else {
-      throw std::runtime_error("--plant: expected simulated or udp://HOST:PORT, got " + *o.plant);
-    }
-  }
+  if (o.plant) apply_plant_option(cfg, *o.plant);
   validate_config(cfg);
 
   spdlog::set_level(spdlog::level::from_str(cfg.server.log_level));

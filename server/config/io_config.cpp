@@ -2,7 +2,26 @@
 
 #include "server/config/config.hpp"
 
+#include <stdexcept>
+
 namespace shakelab::server {
+
+void apply_plant_option(Config& c, const std::string& value) {
+  const std::string udp = "udp://";
+  if (value == "simulated") {
+    c.plant_io.kind = "simulated";
+  } else if (value.rfind(udp, 0) == 0) {
+    c.plant_io.kind = "udp";
+    c.plant_io.udp.unit = value.substr(udp.size());
+    try {
+      (void)io::Endpoint::parse(c.plant_io.udp.unit);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(std::string("--plant: ") + e.what());
+    }
+  } else {
+    throw std::runtime_error("--plant: expected simulated or udp://HOST:PORT, got " + value);
+  }
+}
 
 io::ChannelMap channel_map(const Config& c) {
   return c.plant_io.channels ? *c.plant_io.channels : io::ChannelMap::from_sensors(c.plant.sensors);

@@ -39,6 +39,9 @@ struct IoUnitSettings {
   double lockstep_timeout_ms = 1000.0;
 };
 
+/// `shakelab serve --plant`: "simulated", or "udp://HOST:PORT" (plant.kind udp, plant.udp.unit).
+/// Throws std::runtime_error naming the option.
+void apply_plant_option(Config& c, const std::string& value);
 /// The channel map in force: plant.channels, or the one built from plant.sensors.
 [[nodiscard]] io::ChannelMap channel_map(const Config& c);
 /// UdpPlant's configuration: the link, the channel map, dt and valve limit of the plant, and
