@@ -119,6 +119,18 @@ def start_run(server, spec_id, **extra):
     return r.json()["id"]
 
 
+def wait_moving(server, plant_s, timeout_s=30.0):
+    """Waits until the run on the table has been on the loop for plant_s of plant time. The
+    table is "running" from admission on, before the job's session with the unit is open."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        job = server.get("/api/v1/table").json().get("current_job")
+        if job and job.get("elapsed_s", 0.0) >= plant_s:
+            return
+        assert time.monotonic() < deadline, f"the run did not reach {plant_s} s of plant time"
+        time.sleep(0.02)
+
+
 def udp_config(max_missed=50, watchdog_ms=None):
     # The lab default is 5 missed cycles; a shared test machine stalls longer than 0.5 ms at
     # times, so the realtime tests allow 5 ms and inject faults far beyond it.
@@ -193,11 +205,10 @@ def test_killed_unit_aborts_the_run_with_io_and_faults_the_table(make_server, ma
                      extra_args=["--plant", f"udp://{unit.address}"])
     spec_id = hw.create_spec(open_loop_spec(5.0))["id"]
     run_id = start_run(hw, spec_id)
-    hw.wait_table({"running"})
-    time.sleep(1.0)
+    wait_moving(hw, 1.0)
     unit.kill()
     run = hw.wait_status(f"/api/v1/runs/{run_id}", {"completed", "aborted", "failed"})
-    assert run["status"] == "aborted", run
+    assert run["status"] == "aborted", (run.get("error"), run)
     assert run["abort_reason"] == "io", run
     assert "without a fresh reading" in run["abort_detail"]
     assert run["abort_time_s"] < 4.0
@@ -229,8 +240,7 @@ def test_sigkill_of_the_server_leaves_the_unit_to_ramp_and_hold(make_server, mak
                      extra_args=["--plant", f"udp://{unit.address}"])
     spec_id = hw.create_spec(open_loop_spec(8.0, amplitude_v=0.6))["id"]
     start_run(hw, spec_id)
-    hw.wait_table({"running"})
-    time.sleep(1.5)  # the table swinging at up to 0.14 m/s
+    wait_moving(hw, 1.5)  # the table swinging at up to 0.14 m/s
     killed = time.monotonic()
     hw.crash()
     trip = unit.wait_for("watchdog_tripped", 5)

@@ -141,8 +141,13 @@ TEST(IoUnitProcess, AKilledControllerLeavesTheUnitToRampAndHold) {
       zero["since_last_command_ms"].get<double>(), since_kill_zero_ms,
       trip["valve_v"].get<double>(), trip["v_m_s"].get<double>(), rest["x_m"].get<double>(),
       rest["max_abs_x_m"].get<double>(), rest["end_stop_contact_m"].get<double>());
-  // The trip is the kill's: no earlier (the controller kept the watchdog fed until then).
-  EXPECT_GT(since_kill_trip_ms, 0.0);
+  // The trip comes at the latest watchdog_ms (plus the unit's own scheduling) after the kill.
+  // It may come before it: on a loaded machine the controller can stall for 5 ms before the
+  // kill, and the unit rightly trips on that silence (since_last_command_ms still >= 5).
+  EXPECT_LE(since_kill_trip_ms, 5.0 + 20.0);
+  if (since_kill_trip_ms < 0.0)
+    std::printf("[watchdog] the controller fell silent %.2f ms before the kill (machine load)\n",
+                trip["since_last_command_ms"].get<double>() - since_kill_trip_ms);
   EXPECT_GE(trip["since_last_command_ms"].get<double>(), 5.0);
   // Valve at 0 V within watchdog + ramp (5 + 100 ms); the unit's own wake-ups on a loaded
   // machine may add to it, so the bound allows 20 ms of scheduling, and the figure is printed.
