@@ -168,7 +168,10 @@ inline void expect_io_stop(RealtimeRig& rig, const rt::Job& job, bool unit_alive
   rig.hold(0.3);
   EXPECT_EQ(rig.loop().state(), rt::LoopState::kFault);
   ASSERT_TRUE(rig.loop().reset_fault());
-  rig.hold(0.05);
+  // Idle, the loop's centering PD (a 0.22 s time constant) pulls the table from where the stop
+  // locked it back to centre: with a unit to read, let it settle before the unit's table is
+  // judged at rest (stopped at 4 cm off centre, it is still moving at 0.18 m/s after 50 ms).
+  rig.hold(unit_alive ? 1.2 : 0.05);
   EXPECT_EQ(rig.loop().state(), rt::LoopState::kIdle);
   rig.finish();
   if (unit_alive) {

@@ -32,6 +32,7 @@ TEST(UdpFaults, CleanRealtimeRunCompletes) {
   rig.print_figures("clean");
   EXPECT_EQ(job->status, rt::JobStatus::kCompleted);
   EXPECT_LT(jobs::run_metrics(*job, 1e-4).accel_error_rms_m_s2, 0.5);
+  rig.finish();  // the loop keeps cycling while idle: read the counters once it has stopped
   const LinkFigures l = rig.plant().link_figures();
   EXPECT_EQ(l.fresh + l.missed, l.cycles);
   EXPECT_GT(l.rtt.count, 10000u);
