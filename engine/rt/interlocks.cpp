@@ -175,13 +175,17 @@ Trip InterlockChecker::non_finite(const io::Measurements& m) noexcept {
   return {};
 }
 
-Trip InterlockChecker::check(const io::Measurements& m, const InterlockInputs& in) noexcept {
-  // 0. The I/O link: when it has failed, the readings are not of this cycle at all.
+Trip InterlockChecker::unusable(const io::Measurements& m) noexcept {
   if (m.io_fault) {
     return {TripReason::kIo, static_cast<double>(m.stale_cycles), 0.0, SensorChannel::kNone};
   }
+  return non_finite(m);
+}
+
+Trip InterlockChecker::check(const io::Measurements& m, const InterlockInputs& in) noexcept {
+  // 0. The I/O link: when it has failed, the readings are not of this cycle at all.
   // 1. Sensor sanity: a non-finite reading invalidates every check below.
-  if (const Trip t = non_finite(m); t.tripped()) return t;
+  if (const Trip t = unusable(m); t.tripped()) return t;
 
   // 2. Stroke, velocity, pressures: instantaneous limits. The stroke is checked where the
   // table is and where it would come to rest if stopped now at half the stop's acceleration

@@ -136,6 +136,10 @@ class InterlockChecker {
   bool arm(const InterlockLimits& limits, double dt_s, bool frozen_applies = true) noexcept;
   /// The first non-finite measurement as a kSensor trip, or kNone. RT-safe.
   [[nodiscard]] static Trip non_finite(const io::Measurements& m) noexcept;
+  /// A reading that cannot be used at all: the I/O link failed (kIo, before anything else:
+  /// a failed link hands out NaN readings, which are the link's fault, not a sensor's), else
+  /// non_finite(). RT-safe.
+  [[nodiscard]] static Trip unusable(const io::Measurements& m) noexcept;
   /// Checks in a fixed order (sensor sanity first, since every other check reads sensors)
   /// and returns the first failure, or kNone. RT-safe.
   [[nodiscard]] Trip check(const io::Measurements& m, const InterlockInputs& in) noexcept;

@@ -138,7 +138,7 @@ double JobRunner::progress() const noexcept {
 JobRunner::Sense JobRunner::sense(const io::Plant& plant) noexcept {
   Sense s;
   s.m = plant.read();
-  s.failed = InterlockChecker::non_finite(s.m);
+  s.failed = InterlockChecker::unusable(s.m);
   // Before a trip, a failure seen now is this cycle's trip: its stop mode decides already
   // what the estimate may use. After it, the stop's mode does.
   const StopMode mode = phase_ == CyclePhase::kTracking || job_ == nullptr

@@ -147,7 +147,9 @@ inline double max_abs_finite(const std::vector<double>& v, std::size_t n) {
 // rest inside the stroke.
 inline void expect_io_stop(RealtimeRig& rig, const rt::Job& job, bool unit_alive = true) {
   EXPECT_EQ(job.status, rt::JobStatus::kAborted);
-  EXPECT_EQ(job.abort.trip.reason, rt::TripReason::kIo) << rt::to_string(job.abort.trip.reason);
+  EXPECT_EQ(job.abort.trip.reason, rt::TripReason::kIo)
+      << rt::to_string(job.abort.trip.reason) << " (" << rt::to_string(job.abort.trip.channel)
+      << ") value " << job.abort.trip.value << " at " << job.abort.t_s << " s";
   EXPECT_LT(job.samples_executed, job.setpoints.size());
   EXPECT_TRUE(job.abort.settled);
   const rt::Recording& r = job.recording;
