@@ -414,10 +414,12 @@ json schemas() {
   s["LoopFigures"] = {{"type", "object"},
                       {"description",
                        "cycle compute time and wake-up lateness percentiles (us), "
-                       "overruns, longest overrun burst"}};
+                       "overruns, longest overrun burst; with a hardware plant, io: the I/O "
+                       "link's cycles, fresh, missed, late, lost, duplicate, corrupt and "
+                       "rejected frames and its round trip rtt_us (docs/io-protocol.md)"}};
   s["Table"] =
       object({{"state", str_enum({"idle", "identifying", "running", "fault"}, "")},
-              {"plant", {{"type", "string"}}},
+              {"plant", str_enum({"simulated", "udp"}, "")},
               {"pace", str_enum({"fast", "realtime"}, "")},
               {"table_name", {{"type", "string"}, {"description", "this server's table"}}},
               {"current_job", nullable(object({{"type", str_enum({"identification", "run"}, "")},
@@ -434,7 +436,7 @@ json schemas() {
              {"state", "plant", "pace"}, false);
   s["Health"] = object({{"status", str_enum({"ok"}, "")},
                         {"version", {{"type", "string"}}},
-                        {"plant", {{"type", "string"}}}},
+                        {"plant", str_enum({"simulated", "udp"}, "")}},
                        {"status"}, false);
   auto list_of = [](const char* item) {
     return object({{"items", {{"type", "array"}, {"items", ref(item)}}},

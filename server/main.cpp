@@ -26,10 +26,12 @@ int main(int argc, char** argv) {
       "  shakelab archive check --full\n"
       "  shakelab archive copy --from sqlite:///srv/lab/shakelab.db --to "
       "postgresql://shakelab@db:5432/shakelab\n"
+      "  shakelab io-unit --listen 127.0.0.1:9500\n"
       "  shakelab version");
 
   ServeOptions serve;
-  auto* s = app.add_subcommand("serve", "Run the lab server on the simulated plant.");
+  auto* s = app.add_subcommand(
+      "serve", "Run the lab server on the simulated plant or on an I/O unit over UDP.");
   s->add_option("--config", serve.config_file, "Configuration file (JSON with comments)")
       ->check(CLI::ExistingFile);
   s->add_option("--bind", serve.bind, "Address to listen on (default 127.0.0.1)");
@@ -48,15 +50,20 @@ int main(int argc, char** argv) {
                 "postgresql://USER@HOST:PORT/DB, password from PGPASSFILE or ~/.pgpass");
   s->add_option("--table-name", serve.table_name,
                 "This table's name in a shared archive (default table-1)");
+  s->add_option("--plant", serve.plant,
+                "simulated | udp://HOST:PORT (an I/O unit, e.g. shakelab io-unit; overrides "
+                "plant.kind and plant.udp.unit)");
   s->add_option("--port-file", serve.port_file,
                 "Write the port actually bound to this file (for tests using --port 0)");
   s->footer(
       "Examples:\n"
       "  shakelab serve                         # 127.0.0.1:8080, ./data, fast pacing\n"
       "  shakelab serve --config config/shakelab.jsonc --port 0 --port-file /tmp/port\n"
+      "  shakelab serve --plant udp://127.0.0.1:9500   # after: shakelab io-unit\n"
       "The first start creates DATA_DIR/engineer.token (mode 0600) holding an engineer token.");
 
   auto reproduce = add_reproduce_subcommand(app);
+  auto io_unit = add_io_unit_subcommand(app);
 
   TokenOptions tok;
   auto* t = app.add_subcommand("token", "Manage API tokens.");
@@ -143,6 +150,7 @@ int main(int argc, char** argv) {
   try {
     if (app.got_subcommand("serve")) return run_serve(serve);
     if (app.got_subcommand("reproduce")) return reproduce();
+    if (app.got_subcommand("io-unit")) return io_unit();
     if (tc->parsed()) return run_token_create(tok);
     if (tl->parsed()) return run_token_list(tok);
     if (tr->parsed()) return run_token_revoke(tok);

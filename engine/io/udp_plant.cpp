@@ -23,6 +23,7 @@ inline void cpu_relax() noexcept {
 
 constexpr std::int64_t kHelloRetryNs = 50'000'000;
 constexpr std::int64_t kLockstepSpinNs = 30'000;  // spin this long before sleeping in poll
+constexpr std::int64_t kReplySpinNs = 50'000;     // realtime: the same, within the deadline
 
 std::int64_t to_ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
 
@@ -178,12 +179,9 @@ void UdpPlant::close() noexcept {
 }
 
 void UdpPlant::reset() {
-  const bool healthy =
-      connected_ && !io_fault_ && streak_ == 0 && meas_.stale_cycles == 0 &&
-      fig_.unit_state.load() == static_cast<std::uint8_t>(proto::UnitState::kActive);
-  if (cfg_.mode == proto::SessionMode::kLockstep || !healthy) {
-    handshake(cfg_.mode == proto::SessionMode::kLockstep);
-  }
+  // Every job opens its own session: its cycles count from 1, the unit's counters and a
+  // latched watchdog start afresh, and in lockstep the emulated table is back at rest.
+  handshake(cfg_.mode == proto::SessionMode::kLockstep);
   cycles_ = 0;
   meas_.t_s = 0.0;
   cmd_v_ = 0.0;
@@ -214,6 +212,7 @@ void UdpPlant::advance() noexcept {
   bool fresh = false;
   if (connected_) {
     const std::int64_t t_send = monotonic_ns();
+    sent_ns_[k % 64] = t_send;
     (void)send_command(k, proto::kCmdEnable);
     fresh = wait_reply(k, t_send);
     if (!fresh && cfg_.mode == proto::SessionMode::kLockstep) set_fault(LinkFault::kLinkLost);
@@ -232,16 +231,27 @@ void UdpPlant::advance() noexcept {
 bool UdpPlant::wait_reply(std::uint64_t k, std::int64_t t_send) noexcept {
   const bool lockstep = cfg_.mode == proto::SessionMode::kLockstep && !io_fault_;
   if (!lockstep) {
-    // Realtime (and a lockstep link already lost): busy-poll until the reply deadline.
-    const std::int64_t deadline = t_send + to_ns(cfg_.reply_timeout_s);
+    // Realtime (and a lockstep link already lost): busy-poll for the usual round trip, then
+    // sleep in the kernel until the datagram or the reply deadline. Spinning all the way would
+    // keep a real-time thread on the CPU for most of every period whenever the unit is slow,
+    // and the kernel's real-time throttling then stops it for tens of milliseconds. A link
+    // silent for 100 cycles in fault is only looked at, not waited for.
+    const bool gone = io_fault_ && streak_ > 100;
+    const std::int64_t deadline = gone ? t_send : t_send + to_ns(cfg_.reply_timeout_s);
+    const std::int64_t spin_until = std::min(deadline, t_send + kReplySpinNs);
     for (;;) {
       const long n = sock_.receive(rx_);
       if (n >= 0) {
         if (take(n, k, t_send) == 1) return true;
         continue;
       }
-      if (monotonic_ns() >= deadline) return false;
-      cpu_relax();
+      const std::int64_t now = monotonic_ns();
+      if (now >= deadline) return false;
+      if (now < spin_until) {
+        cpu_relax();
+      } else {
+        (void)sock_.wait_readable(deadline - now);
+      }
     }
   }
   const std::int64_t give_up = t_send + to_ns(cfg_.lockstep_timeout_s);
@@ -298,6 +308,7 @@ int UdpPlant::take(long n, std::uint64_t k, std::int64_t t_send) noexcept {
   }
   if (h.seq < k) {
     bump(fig_.late);
+    if (k - h.seq < 64) rtt_.record(static_cast<double>(monotonic_ns() - sent_ns_[h.seq % 64]) * 1e-9);
     return 0;
   }
   rtt_.record(static_cast<double>(monotonic_ns() - t_send) * 1e-9);

@@ -21,6 +21,7 @@ struct ServeOptions {
   std::optional<std::string> pace;
   std::optional<std::string> archive;     ///< overrides server.archive
   std::optional<std::string> table_name;  ///< overrides table.name
+  std::optional<std::string> plant;  ///< "simulated" | "udp://HOST:PORT"
   std::string port_file;
 };
 
@@ -53,6 +54,8 @@ std::string cli_actor();
 
 /// Adds `reproduce` with its options; the returned callable runs it after parsing.
 std::function<int()> add_reproduce_subcommand(CLI::App& app);
+/// Adds `io-unit` (the I/O-unit emulator) with its options; the callable runs it.
+std::function<int()> add_io_unit_subcommand(CLI::App& app);
 
 int run_serve(const ServeOptions& opts);
 int run_token_create(const TokenOptions& opts);

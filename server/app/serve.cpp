@@ -37,6 +37,7 @@ int run_serve(const ServeOptions& o) {
     storage::validate_table_name(*o.table_name);
     cfg.table.name = *o.table_name;
   }
+  if (o.plant) apply_plant_option(cfg, *o.plant);
   validate_config(cfg);
 
   configure_logging(cfg.server.log_level, cfg.server.log_format);

@@ -14,6 +14,7 @@
 #include "engine/jobs/plant_setup.hpp"
 #include "engine/jobs/reference.hpp"
 #include "engine/jobs/verdict.hpp"
+#include "server/lab/link_views.hpp"
 #include "server/lab/settings.hpp"
 
 namespace shakelab::server::lab {
@@ -21,10 +22,11 @@ using nlohmann::json;
 
 namespace {
 
-std::optional<Fault> fault_of(rt::JobStatus status, const rt::AbortInfo& abort) {
+std::optional<Fault> fault_of(rt::JobStatus status, const rt::AbortInfo& abort,
+                              const io::LinkMonitor* link) {
   if (status != rt::JobStatus::kAborted || abort.trip.reason == rt::TripReason::kOperator)
     return std::nullopt;
-  return Fault{rt::to_string(abort.trip.reason), api::trip_detail(abort.trip),
+  return Fault{rt::to_string(abort.trip.reason), trip_text(abort.trip, link),
                storage::now_rfc3339()};
 }
 
@@ -46,8 +48,8 @@ api::RunMetricsView to_view(const jobs::RunMetrics& m) {
 void log_stop(const char* kind, std::int64_t id, const rt::Job& job, const jobs::RunMetrics& m,
               bool interrupted) {
   const auto& s = m.stop;
-  const std::string cause = interrupted ? std::string("the server's shutdown")
-                                        : api::trip_detail(job.abort.trip);
+  const std::string cause =
+      interrupted ? std::string("the server's shutdown") : api::trip_detail(job.abort.trip);
   if (!s) {
     spdlog::warn("{} {} stopped at {:.3f} s by {}", kind, id, job.abort.t_s, cause);
     return;
@@ -110,13 +112,13 @@ JobEnd JobWork::identification(std::int64_t id, JobControl& control) {
     const bool interrupted = by_command && control.shutting_down();
     char at[32];
     std::snprintf(at, sizeof at, "%.3f s", e.abort.t_s);
-    const std::string why =
-        interrupted ? std::string("interrupted at ") + at + " by the server's shutdown"
-        : by_command ? std::string("aborted by operator at ") + at
-                     : "identification stopped at " + std::string(at) + ": " +
-                           api::trip_detail(e.abort.trip);
+    const std::string why = interrupted
+                                ? std::string("interrupted at ") + at + " by the server's shutdown"
+                            : by_command ? std::string("aborted by operator at ") + at
+                                         : "identification stopped at " + std::string(at) + ": " +
+                                               trip_text(e.abort.trip, link_);
     spdlog::warn("identification {} {}", id, why);
-    const auto fault = fault_of(e.status, e.abort);
+    const auto fault = fault_of(e.status, e.abort, link_);
     control.finishing(fault);
     writer_.identification_failed(id, why, interrupted);
     return {interrupted ? "interrupted" : by_command ? "aborted" : "failed", fault};
@@ -186,7 +188,7 @@ JobEnd JobWork::run(std::int64_t id, JobControl& control) {
                         interrupted ? jobs::EndCause::kShutdown : jobs::EndCause::kLoop);
   api::add_outcome(metrics, m, verdict);
   if (done.status == rt::JobStatus::kAborted) log_stop("run", id, done, m, interrupted);
-  const auto fault = fault_of(done.status, done.abort);
+  const auto fault = fault_of(done.status, done.abort, link_);
   control.finishing(fault);
   const auto status = writer_.run_finished(id, done, metrics, dt, interrupted);
   spdlog::info("run {} {}: rms error {:.4f} m/s^2 over {:.2f} s", id, storage::to_string(status),

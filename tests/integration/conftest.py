@@ -49,8 +49,9 @@ class Server:
     """One running `shakelab serve` process and a small client bound to it."""
 
     def __init__(self, data_dir: Path, config: dict | None = None, pace: str = "fast",
-                 log_level: str = "warn"):
+                 log_level: str = "warn", extra_args: tuple = ()):
         self.data_dir = Path(data_dir)
+        self.extra_args = list(extra_args)
         self.data_dir.mkdir(parents=True, exist_ok=True)
         self.config_file = None
         if config is not None:
@@ -71,6 +72,7 @@ class Server:
                 "--data-dir", str(self.data_dir), "--pace", self.pace, "--log-level", self.log_level]
         if self.config_file:
             args += ["--config", str(self.config_file)]
+        args += self.extra_args
         self.log = open(self.data_dir / "server.log", "ab")
         self.proc = subprocess.Popen(args, stdout=self.log, stderr=subprocess.STDOUT)
         deadline = time.monotonic() + timeout_s
@@ -199,8 +201,9 @@ def make_server(tmp_path):
     """Factory of servers stopped at the end of the test: make_server(config=..., subdir=...)."""
     started = []
 
-    def make(config=None, subdir="data", pace="fast", log_level="warn"):
-        s = Server(tmp_path / subdir, config=config, pace=pace, log_level=log_level).start()
+    def make(config=None, subdir="data", pace="fast", log_level="warn", extra_args=()):
+        s = Server(tmp_path / subdir, config=config, pace=pace, log_level=log_level,
+                   extra_args=extra_args).start()
         started.append(s)
         return s
 

@@ -1,9 +1,11 @@
 #pragma once
-// Test support for the I/O link: an I/O-unit emulator served on a loopback port by a thread
-// of the test, the UdpPlant configuration that reaches it, and the two jobs the lockstep
+// Test support for the I/O link: the UdpPlant configuration that reaches an I/O-unit
+// emulator on a loopback port (faulty_unit.hpp serves one), and the two jobs the lockstep
 // comparison runs (an open-loop drive, an FL+TVC run on an in-process identification).
+#include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <thread>
 #include <vector>
@@ -15,31 +17,9 @@
 #include "engine/rt/loop.hpp"
 #include "engine/signal/reference.hpp"
 #include "engine/sysid/identification.hpp"
+#include "faulty_unit.hpp"
 
 namespace shakelab::io::testing {
-
-/// An IoUnit on 127.0.0.1:<free port>, served until destruction.
-class UnitThread {
- public:
-  explicit UnitThread(const IoUnitConfig& cfg)
-      : unit_(cfg), sock_(Endpoint::parse("127.0.0.1:0")), port_(sock_.local().port()) {
-    thread_ = std::thread([this] { serve_io_unit(unit_, sock_, stop_, [](const UnitEvent&) {}); });
-  }
-  ~UnitThread() {
-    stop_ = true;
-    thread_.join();
-  }
-  [[nodiscard]] std::uint16_t port() const { return port_; }
-  /// Only after destruction of the thread, or for figures that tolerate a race.
-  [[nodiscard]] const IoUnit& unit() const { return unit_; }
-
- private:
-  IoUnit unit_;
-  UdpSocket sock_;
-  std::uint16_t port_;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-};
 
 inline IoUnitConfig unit_config(NoiseSettings noise = {}) {
   IoUnitConfig c;
@@ -106,6 +86,30 @@ inline std::unique_ptr<rt::Job> fl_tvc_job(double duration_s = 2.0) {
   in.fade_in_s = in.fade_out_s = 0.25;
   in.limits.frozen_cycles = 0;
   return jobs::build_run_job(in, jobs::KnownPlant::from(pp), &small_identification(), 2);
+}
+
+struct Diff {
+  double max_rel = 0.0;   // max |a - b| / max |a| over the signal
+  std::size_t equal = 0;  // samples equal bit for bit
+  std::size_t samples = 0;
+};
+
+inline Diff compare(const std::vector<double>& a, const std::vector<double>& b) {
+  Diff d;
+  d.samples = std::min(a.size(), b.size());
+  double peak = 0.0, err = 0.0;
+  for (std::size_t i = 0; i < d.samples; ++i) {
+    peak = std::max(peak, std::abs(a[i]));
+    err = std::max(err, std::abs(a[i] - b[i]));
+    d.equal += a[i] == b[i];
+  }
+  d.max_rel = peak > 0 ? err / peak : err;
+  return d;
+}
+
+inline void print_diff(const char* name, const char* sig, const Diff& d) {
+  std::printf("[lockstep] %-8s %-4s max |diff|/peak = %.3g, bit-identical %zu of %zu\n", name, sig,
+              d.max_rel, d.equal, d.samples);
 }
 
 inline rt::LoopConfig fast_loop() {

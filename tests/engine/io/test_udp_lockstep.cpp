@@ -15,26 +15,9 @@
 namespace shakelab::io {
 namespace {
 
-using testing::UnitThread;
-
-struct Diff {
-  double max_rel = 0.0;   // max |a - b| / max |a| over the signal
-  std::size_t equal = 0;  // samples equal bit for bit
-  std::size_t samples = 0;
-};
-
-Diff compare(const std::vector<double>& a, const std::vector<double>& b) {
-  Diff d;
-  d.samples = std::min(a.size(), b.size());
-  double peak = 0.0, err = 0.0;
-  for (std::size_t i = 0; i < d.samples; ++i) {
-    peak = std::max(peak, std::abs(a[i]));
-    err = std::max(err, std::abs(a[i] - b[i]));
-    d.equal += a[i] == b[i];
-  }
-  d.max_rel = peak > 0 ? err / peak : err;
-  return d;
-}
+using testing::compare;
+using testing::Diff;
+using testing::FaultyUnit;
 
 struct Pair {
   std::unique_ptr<rt::Job> sim, udp;
@@ -50,7 +33,7 @@ Pair run_both(MakeJob make, NoiseSettings noise) {
   testing::prepare_start(*p.sim, noise);
   EXPECT_EQ(rt::run_blocking(sim, *p.sim, testing::fast_loop()), rt::JobStatus::kCompleted);
 
-  UnitThread unit(testing::unit_config(noise));
+  FaultyUnit unit(testing::unit_config(noise));
   UdpPlant udp(testing::plant_config(unit.port(), proto::SessionMode::kLockstep));
   udp.connect();
   p.udp = make();
@@ -63,11 +46,6 @@ Pair run_both(MakeJob make, NoiseSettings noise) {
 void expect_same_time_axis(const rt::Recording& a, const rt::Recording& b) {
   ASSERT_EQ(a.samples, b.samples);
   for (std::size_t i = 0; i < a.samples; ++i) ASSERT_EQ(a.t[i], b.t[i]) << i;
-}
-
-void print(const char* name, const char* sig, const Diff& d) {
-  std::printf("[lockstep] %-8s %-4s max |diff|/peak = %.3g, bit-identical %zu of %zu\n", name, sig,
-              d.max_rel, d.equal, d.samples);
 }
 
 TEST(UdpLockstep, OpenLoopDriveMatchesTheSimulator) {
@@ -83,7 +61,7 @@ TEST(UdpLockstep, OpenLoopDriveMatchesTheSimulator) {
                             {"ysp", &a.ysp, &b.ysp},
                             {"err", &a.err, &b.err}}) {
     const Diff d = compare(*x, *y);
-    print("open", name, d);
+    testing::print_diff("open", name, d);
     EXPECT_LE(d.max_rel, 2.3e-16 * 2) << name;  // one rounding of each sample, relative to peak
   }
   EXPECT_EQ(p.link.missed, 0u);
@@ -103,7 +81,7 @@ TEST(UdpLockstep, FlTvcRunMatchesTheSimulator) {
                             {"err", &a.err, &b.err},
                             {"dp", &a.dp, &b.dp}}) {
     const Diff d = compare(*x, *y);
-    print("fl_tvc", name, d);
+    testing::print_diff("fl_tvc", name, d);
     EXPECT_LE(d.max_rel, 1e-9) << name;
   }
   const auto ma = jobs::run_metrics(*p.sim, 1e-4);
@@ -117,7 +95,7 @@ TEST(UdpLockstep, FlTvcRunMatchesTheSimulator) {
 
 TEST(UdpLockstep, TwoRunsOverUdpAreBitIdentical) {
   const NoiseSettings noise{true, 9};
-  UnitThread unit(testing::unit_config(noise));
+  FaultyUnit unit(testing::unit_config(noise));
   UdpPlant udp(testing::plant_config(unit.port(), proto::SessionMode::kLockstep));
   udp.connect();
   std::unique_ptr<rt::Job> jobs[2];
@@ -132,7 +110,7 @@ TEST(UdpLockstep, TwoRunsOverUdpAreBitIdentical) {
 }
 
 TEST(UdpLockstep, TheLoopRunsALockstepPlantFastButARealtimeOneOnlyPaced) {
-  UnitThread unit(testing::unit_config());
+  FaultyUnit unit(testing::unit_config());
   UdpPlant lockstep(testing::plant_config(unit.port(), proto::SessionMode::kLockstep));
   EXPECT_TRUE(lockstep.supports_fast_pacing());
   EXPECT_EQ(lockstep.kind(), PlantKind::kHardware);
