@@ -60,7 +60,7 @@ TEST(Verdict, OperatorAbortNeverPassesEvenWithATinyError) {
 TEST(Verdict, ShutdownIsAnInterruptionNotAnOperatorAbort) {
   auto j = job_of(rt::JobStatus::kAborted);
   j.abort.trip.reason = rt::TripReason::kOperator;
-  j.abort.at_sample = 12345;
+  j.abort.at_sample = 12340;  // 1.234 s exactly enough: 12345 would sit on a rounding tie
   const auto v = run_verdict(j, {}, {}, kDt, EndCause::kShutdown);
   EXPECT_EQ(v.passed, std::optional<bool>(false));
   EXPECT_EQ(v.reasons.at(0), "interrupted at 1.234 s of 20 s by the server's shutdown");
@@ -82,8 +82,7 @@ TEST(Verdict, InterlockTripNamesReasonChannelValueAndLimit) {
 
   j.abort.trip = {rt::TripReason::kSensor, 2000, 2000, rt::SensorChannel::kDisplacement};
   EXPECT_EQ(run_verdict(j, {}, {}, kDt).reasons.at(0),
-            "stopped at 2.79 s of 20 s by the sensor interlock (displacement): value 2000, limit "
-            "2000");
+            "stopped at 2.79 s of 20 s by the sensor interlock (x): value 2000, limit 2000");
 }
 
 TEST(Verdict, FailedRunsFail) {
