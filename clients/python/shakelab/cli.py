@@ -337,9 +337,12 @@ def cmd_watch(c: Client, a):
             thresholds[key] = thr
         return thresholds[key]
 
+    idle_at = None
     with c.telemetry(rate_hz=a.rate, timeout_s=a.idle_timeout) as tm:
         for msg in tm:
             now = time.monotonic()
+            if idle_at is not None and now - idle_at > 1.0:
+                return EXIT_OK
             kind = msg.get("type")
             if kind == "hello":
                 print(f"connected to {c.base_url}: {msg.get('frame_rate_hz')} frames/s, "
@@ -359,8 +362,10 @@ def cmd_watch(c: Client, a):
                     stream.write("\r\x1b[2K")
                 job = msg.get("job") or {}
                 print(f"state {msg.get('state')} {job.get('type', '')} {job.get('id', '')}".rstrip(), file=stream, flush=True)
-                if msg.get("state") == "idle" and a.until_idle and seen_job:
-                    return EXIT_OK
+                if msg.get("state") == "idle" and a.until_idle and seen_job and idle_at is None:
+                    # The table may be idle again a moment before the job's own
+                    # job_finished event has been pumped out: wait for it up to 1 s.
+                    idle_at = now
             elif kind == "frame":
                 frames += 1
                 dropped += int(msg.get("dropped") or 0)
