@@ -264,7 +264,10 @@ def test_sigkill_of_the_server_leaves_the_unit_to_ramp_and_hold(make_server, mak
           f"x = {rest['x_m']:.4f} m, max |x| {rest['max_abs_x_m']:.4f} m (end-stop buffer at "
           f"{rest['end_stop_contact_m']:.4f} m)")
     assert trip["since_last_command_ms"] >= 20.0
-    assert abs(trip["v_m_s"]) > 0.01  # it was moving
+    # It was swinging: a 2 Hz sine has |v| small only where |x| is near its extreme, so judge
+    # the swing by both (the kill lands at any phase; |v| alone is < 0.01 m/s 5 % of the time).
+    omega = 2 * math.pi * 2.0
+    assert max(abs(trip["v_m_s"]), omega * abs(trip["x_m"])) > 0.01, trip
     # watchdog + ramp = 120 ms; 20 ms more for the unit's own scheduling on a loaded machine
     assert zero["since_last_command_ms"] <= 20.0 + 100.0 + 20.0
     assert zero["valve_v"] == 0.0

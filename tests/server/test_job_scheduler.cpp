@@ -233,9 +233,11 @@ TEST(Lab, AnOpenLoopRunPlaysItsDriveAndIsArchived) {
   EXPECT_EQ(worst, 0.0);
   EXPECT_EQ(r.state(), "idle");
   EXPECT_EQ(r.lab.views().table().at("plant"), "simulated");  // the plant's own kind
-  EXPECT_NE(
-      r.lab.views().metrics_text().find("shakelab_jobs_total{type=\"run\",state=\"completed\"} 1"),
-      std::string::npos);
+  // The counter moves when the worker has the job's end, a moment after the archive has it.
+  EXPECT_TRUE(eventually([&] {
+    return r.lab.views().metrics_text().find(
+               "shakelab_jobs_total{type=\"run\",state=\"completed\"} 1") != std::string::npos;
+  }));
 }
 
 TEST(Lab, ABusyTableRefusesNewJobsAndAbortReturnsItToIdle) {

@@ -99,9 +99,12 @@ def test_stalled_client_does_not_change_overruns(watched):
     # On a PREEMPT_RT host both counts are 0. On this shared 2-core machine the loop overruns
     # anyway (other processes take the cores), so the stalled client's run is compared with
     # the control run with the same readers: a loop that waited on the stalled client would
-    # overrun on every cycle of the 2 s (20000), far beyond this bound.
-    assert watched["run_overruns"] <= 2 * watched["control_overruns"] + 100, (
-        watched["run_overruns"], watched["control_overruns"])
+    # overrun on every cycle of the run (20000 in 2 s). The control run's count is itself a
+    # sample of the machine's load, so the bound never goes below a tenth of the run's cycles.
+    cycles = round(watched["run"]["metrics"]["duration_s"] / 1e-4)
+    bound = max(2 * watched["control_overruns"] + 100, cycles // 10)
+    assert watched["run_overruns"] <= bound, (
+        watched["run_overruns"], watched["control_overruns"], cycles)
 
 
 def test_readers_frames_keep_the_frame_rate(watched):

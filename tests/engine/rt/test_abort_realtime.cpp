@@ -64,12 +64,14 @@ void abort_realtime_job(Kind kind) {
   const auto setpoints = job->setpoints;
   ASSERT_TRUE(loop.submit(job));
 
-  // Let it run ~0.3 s of wall clock, check the published state, then abort.
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // Let it run ~0.3 s of plant time (by progress, not a wall-clock sleep: a loaded machine
+  // starts the thread late), check the published state, then abort well before its end.
+  for (int i = 0; i < 20000 && loop.progress() < 0.15; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   EXPECT_EQ(loop.state(), LoopState::kRunning);
   EXPECT_EQ(loop.current_job_id(), 9u);
-  EXPECT_GT(loop.progress(), 0.05);
-  EXPECT_LT(loop.progress(), 0.5);
+  EXPECT_GE(loop.progress(), 0.15);
+  EXPECT_LT(loop.progress(), 0.6);
   ASSERT_TRUE(loop.abort());
   std::unique_ptr<Job> back;
   for (int i = 0; i < 10000 && !back; ++i) {
