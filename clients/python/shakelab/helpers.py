@@ -87,6 +87,35 @@ def run_verdict(run: dict) -> tuple[str, str]:
     return ("PASS", "") if passed else ("FAIL", reasons)
 
 
+def run_conditions(run: dict) -> dict:
+    """What decides a run's outcome besides the server's code: the spec (immutable, so its id
+    fixes reference, level, controller, gains and acceptance), the identification it used, the
+    simulated plant's noise and seed, and the pacing. Two runs with equal conditions are the
+    same test (issue 12: a campaign reuses only an exact match)."""
+    req = run.get("request") or {}
+    sim = req.get("simulation") or {}
+    return {"spec_id": run.get("spec_id"), "level_db": float(run.get("level_db", 0.0)),
+            "identification_id": run.get("identification_id"),
+            "noise": bool(sim.get("noise", False)), "seed": sim.get("seed"),
+            "pace": req.get("pace")}
+
+
+def conditions_text(run: dict, spec: dict | None) -> str:
+    """One line a report prints: spec, level, identification, noise/seed, controller and gains."""
+    c = run_conditions(run)
+    body = spec_body(spec) if spec else {}
+    ctl = body.get("controller") or {}
+    gains = ctl.get("tvc_gains") or {}
+    gains_txt = ", ".join(f"{k} {v:g}" for k, v in gains.items() if isinstance(v, (int, float)))
+    sim = "noise on" if c["noise"] else "noise off"
+    if c["seed"] is not None:
+        sim += f", seed {c['seed']}"
+    return (f"spec {c['spec_id']} '{body.get('name', '')}' at {c['level_db']:+g} dB · "
+            f"identification {c['identification_id']} · {sim} · controller {ctl.get('kind', '?')}"
+            + (f" ({gains_txt})" if gains_txt else "")
+            + (f" · pace {c['pace']}" if c["pace"] else ""))
+
+
 def acceptance_threshold(spec: dict) -> float | None:
     acc = spec_body(spec).get("acceptance") or {}
     v = acc.get("accel_error_rms_m_s2")

@@ -12,7 +12,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from .helpers import run_verdict  # noqa: E402
+from .helpers import conditions_text, run_verdict  # noqa: E402
 
 
 def welch_psd(x: np.ndarray, dt_s: float, segment_s: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
@@ -62,6 +62,8 @@ def run_report(run: dict, spec: dict | None, signals, out_dir: str | Path) -> li
     verdict, why = run_verdict(run)
     title = f"run {run.get('id')} — spec {run.get('spec_id')} ({(spec or {}).get('name', '')}), " \
             f"{run.get('status')}" + (f" — {verdict}" if verdict else "") + (f": {why}" if why else "")
+    # Every figure carries its test conditions: a PNG read alone must say what was tested.
+    conditions = conditions_text(run, spec)
     paths = []
 
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(11, 7), constrained_layout=True)
@@ -77,6 +79,7 @@ def run_report(run: dict, spec: dict | None, signals, out_dir: str | Path) -> li
     ax2.set(xlabel="time (s)", ylabel="acceleration (m/s²)", title="1 s around mid-run")
     ax2.legend(loc="upper right")
     ax2.grid(alpha=0.3)
+    fig.suptitle(conditions, fontsize=9)
     paths.append(out / "accel.png")
     fig.savefig(paths[-1], dpi=110)
     plt.close(fig)
@@ -88,8 +91,9 @@ def run_report(run: dict, spec: dict | None, signals, out_dir: str | Path) -> li
     if threshold is not None:
         ax.axhline(threshold, color="tab:orange", ls="--", label=f"acceptance {threshold:g} m/s²")
     rms = metrics.get("accel_error_rms_m_s2")
-    ax.set(xlabel="time (s)", ylabel="error (m/s²)",
-           title=f"acceleration error — RMS {rms:.4g} m/s²" if rms is not None else "acceleration error")
+    head = (f"acceleration error — RMS {rms:.4g} m/s²" if rms is not None else "acceleration error") \
+        + (f" — {verdict}" if verdict else "")
+    ax.set(xlabel="time (s)", ylabel="error (m/s²)", title=f"{head}\n{conditions}")
     ax.legend(loc="upper right")
     ax.grid(alpha=0.3)
     paths.append(out / "error_time.png")
@@ -120,7 +124,8 @@ def run_report(run: dict, spec: dict | None, signals, out_dir: str | Path) -> li
     plt.close(fig)
 
     paths.append(out / "run.json")
-    paths[-1].write_text(json.dumps({"run": run, "spec": spec}, indent=2, default=str))
+    paths[-1].write_text(json.dumps({"run": run, "spec": spec, "verdict": verdict, "why": why,
+                                     "conditions": conditions}, indent=2, default=str))
     return paths
 
 

@@ -28,15 +28,18 @@ def test_campaign_ladder_then_rerun_skips(server, approved_ident, tmp_path):
     assert p.returncode in (0, 3), p.stderr + p.stdout
     assert summary["identification_id"] == approved_ident.id  # reused, not re-identified
     assert [r["level_db"] for r in rows][0] == -12
-    for r in rows:
-        assert r["passed"] == (r["status"] == "completed" and r["rms_error_m_s2"] <= r["threshold_m_s2"])
+    c = server.client()
+    for r in rows:  # the server's verdict, and the conditions it ran under
+        run = c.get_run(r["run_id"])
+        assert r["passed"] == (run.status == "completed" and run["metrics"]["acceptance_passed"] is True)
+        assert r["verdict"] == ("PASS" if r["passed"] else ("FAIL" if run.status == "completed" else "INCOMPLETE"))
+        assert (r["identification_id"], r["noise"], r["seed"]) == (approved_ident.id, False, 1)
     assert (p.returncode == 0) == all(r["passed"] for r in rows)
     assert len(rows) == (2 if rows[0]["passed"] else 1)  # the ladder stops at the first failure
     assert "level dB" in p.stdout and (out / "summary.md").exists() and (out / "summary.csv").exists()
     assert (out / f"identification-{approved_ident.id}" / "frf.png").exists()
     assert (out / f"run-{rows[0]['run_id']}_level-12dB" / "accel.png").exists()
 
-    c = server.client()
     before = c.list_runs()["total"]
     p2 = run_example(server, "campaign.py", "--spec", spec, "--levels", "-12", "-6", "--out", out, "--no-report")
     rows2 = json.loads((out / "summary.json").read_text())["rows"]
@@ -46,6 +49,41 @@ def test_campaign_ladder_then_rerun_skips(server, approved_ident, tmp_path):
         match = [x for x in rows2 if x["level_db"] == r["level_db"]][0]
         assert match["run_id"] == r["run_id"] and match["origin"] == "archived"
     assert "skipped" in p2.stdout
+
+    # Other conditions are another test: a different seed runs again, and so does --force.
+    before = c.list_runs()["total"]
+    p3 = run_example(server, "campaign.py", "--spec", spec, "--levels", "-12", "--seed", "2", "--out", out,
+                     "--no-report")
+    rows3 = json.loads((out / "summary.json").read_text())["rows"]
+    assert p3.returncode in (0, 3), p3.stdout + p3.stderr
+    assert rows3[0]["origin"] == "new" and rows3[0]["seed"] == 2 and rows3[0]["run_id"] != rows[0]["run_id"]
+    p4 = run_example(server, "campaign.py", "--spec", spec, "--levels", "-12", "--force", "--out", out,
+                     "--no-report")
+    rows4 = json.loads((out / "summary.json").read_text())["rows"]
+    assert p4.returncode in (0, 3), p4.stdout + p4.stderr
+    assert rows4[0]["origin"] == "new" and rows4[0]["run_id"] not in (rows[0]["run_id"], rows3[0]["run_id"])
+    assert c.list_runs()["total"] - before == 2
+
+
+def test_campaign_summarises_the_levels_done_when_a_later_level_is_refused(server, approved_ident, tmp_path):
+    settle(server.client())
+    spec = tmp_path / "loud.json"
+    # 30 m/s^2 at +12 dB is 119 m/s^2, beyond what the actuator can give the table: the server
+    # refuses that level's spec (422) after the -12 dB level has run.
+    loud = dict(SHORT_SPEC, name="pytest-campaign-loud",
+                reference=dict(SHORT_SPEC["reference"], peak_accel_m_s2=30.0),
+                acceptance={"abort_accel_error_rms_m_s2": 30.0})
+    spec.write_text(json.dumps(loud))
+    out = tmp_path / "loud"
+    p = run_example(server, "campaign.py", "--spec", spec, "--levels", "-12", "12", "--out", out, "--no-report")
+    assert p.returncode == 3, p.stdout + p.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    rows = summary["rows"]
+    assert [r["level_db"] for r in rows] == [-12, 12]
+    assert rows[0]["status"] == "completed" and rows[0]["passed"]
+    assert rows[1]["status"] == "refused" and rows[1]["verdict"] == "REFUSED" and not rows[1]["passed"]
+    assert "stopped at +12 dB: the server refused it (422" in summary["stopped"]
+    assert f"levels that passed: -12 dB (run {rows[0]['run_id']})" in p.stdout
 
 
 def test_campaign_stops_when_rms_exceeds_acceptance(server, approved_ident, tmp_path):
@@ -60,7 +98,8 @@ def test_campaign_stops_when_rms_exceeds_acceptance(server, approved_ident, tmp_
     assert p.returncode == 3, p.stdout + p.stderr
     summary = json.loads((out / "summary.json").read_text())
     assert len(summary["rows"]) == 1 and summary["rows"][0]["level_db"] == -12
-    assert "stopped at -12 dB" in summary["stopped"] and "> acceptance" in summary["stopped"]
+    assert "stopped at -12 dB" in summary["stopped"] and "FAIL" in summary["stopped"]
+    assert summary["rows"][0]["verdict"] == "FAIL" and "accel" in summary["rows"][0]["why"]
 
 
 def test_earthquake_synthetic_record(server, approved_ident, tmp_path):
