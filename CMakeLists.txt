@@ -60,6 +60,6 @@ if(SHAKELAB_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(tests/bench)
 endif()
-if(SHAKELAB_FUZZ)
-  add_subdirectory(tests/fuzz)
+if(SHAKELAB_FUZZ AND NOT SHAKELAB_BUILD_TESTS)
+  add_subdirectory(tests/fuzz)  # with the tests, tests/CMakeLists.txt adds it
 endif()

@@ -34,6 +34,17 @@ void check_duration(const std::string& p, double duration_s, const SpecLimits& l
   }
 }
 
+// A synthesised reference shorter than its fades, or than a few control periods, cannot be
+// played: refused at its field here rather than by the engine when the reference is built.
+void check_playable(const std::string& p, double duration_s, const SpecLimits& limits) {
+  const double shortest = std::max(limits.min_played_duration_s,
+                                   static_cast<double>(limits.min_record_samples) * limits.dt_s);
+  if (duration_s < shortest) {
+    fail(p, p + " = " + fmt_num(duration_s) + " s is shorter than the shortest playable " +
+                fmt_num(shortest) + " s (the fade-in and fade-out together)");
+  }
+}
+
 void check_record_step(const std::string& p, const std::string& name, double dt_s,
                        const SpecLimits& limits) {
   if (!(dt_s >= limits.min_record_dt_s && dt_s <= limits.max_record_dt_s)) {
@@ -78,6 +89,7 @@ RandomReference parse_random(const json& body, const SpecLimits& limits) {
   ref.band_hi_hz = band[1];
   ref.duration_s = require<double>(body, r + "/duration_s");
   check_duration(r + "/duration_s", ref.duration_s, limits);
+  check_playable(r + "/duration_s", ref.duration_s, limits);
   const bool has_peak = !absent(body, r + "/peak_accel_m_s2");
   const bool has_rms = !absent(body, r + "/rms_accel_m_s2");
   if (has_peak == has_rms) {
@@ -107,6 +119,7 @@ SineSweepReference parse_sweep(const json& body, const SpecLimits& limits) {
   }
   ref.duration_s = require<double>(body, r + "/duration_s");
   check_duration(r + "/duration_s", ref.duration_s, limits);
+  check_playable(r + "/duration_s", ref.duration_s, limits);
   ref.amplitude_m_s2 = positive(body, r + "/amplitude_m_s2", "m/s^2");
   ref.sweep = one_of(body, r + "/sweep", {"log", "linear"}, "log") == "log" ? SweepLaw::kLog
                                                                             : SweepLaw::kLinear;

@@ -251,7 +251,7 @@ Service::Service(Config cfg) : impl_(std::make_unique<Impl>()) { impl_->cfg = st
 
 Service::~Service() { stop(); }
 
-void Service::start() {
+void Service::start(StartMode mode) {
   auto& m = *impl_;
   fs::create_directories(m.cfg.server.data_dir);
   m.db_path = archive_url_of(m.cfg, std::nullopt);
@@ -313,6 +313,7 @@ void Service::start() {
   });
   http::register_routes(*m.router, *m.lab, m.metrics, m.cfg.server.body_limit_bytes, *m.archive);
   http::register_token_routes(*m.router, *m.tokens);
+  if (mode == StartMode::kInProcess) return;
 
   const auto priv = m.lab->start();
   if (m.cfg.server.pace == "realtime") {

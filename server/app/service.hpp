@@ -17,12 +17,18 @@ class Listener;
 class Router;
 }  // namespace http
 
+/// kServe: the whole service. kInProcess: archive, lab and route table only, with no loop
+/// thread, listener or I/O threads: requests go to router().handle() directly and jobs stay
+/// queued (the HTTP fuzz target, tests/fuzz/fuzz_http.cpp).
+enum class StartMode { kServe, kInProcess };
+
 class Service {
  public:
   explicit Service(Config cfg);
   ~Service();
-  /// Opens the archive, starts the lab and listens. Throws on a bind or database failure.
-  void start();
+  /// Opens the archive, starts the lab and listens (kServe). Throws on a bind or database
+  /// failure.
+  void start(StartMode mode = StartMode::kServe);
   void stop();
   [[nodiscard]] unsigned short port() const;
   [[nodiscard]] std::string database_path() const;

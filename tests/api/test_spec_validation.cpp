@@ -74,6 +74,8 @@ TEST(SpecValidation, TopLevel) {
   EXPECT_NO_THROW((void)parse_spec(with(paper_random(), "/level_db", -40), kLimits));
 }
 
+json sweep();
+
 TEST(SpecValidation, RandomReference) {
   auto both = with(paper_random(), "/reference/rms_accel_m_s2", 5);
   auto neither = without(paper_random(), "/reference", "peak_accel_m_s2");
@@ -96,6 +98,9 @@ TEST(SpecValidation, RandomReference) {
        "/reference/duration_s"},
       {"duration too long", with(paper_random(), "/reference/duration_s", 600.5),
        "/reference/duration_s"},
+      // Found by fuzz_spec: the engine refused to build it, without naming the field.
+      {"duration of no sample", with(paper_random(), "/reference/duration_s", 1e-300),
+       "/reference/duration_s"},
       {"both peak and rms", both, "/reference/rms_accel_m_s2"},
       {"neither peak nor rms", neither, "/reference/peak_accel_m_s2"},
       {"peak negative", with(paper_random(), "/reference/peak_accel_m_s2", -2),
@@ -110,6 +115,14 @@ TEST(SpecValidation, RandomReference) {
   slow.default_velocity_crossover_hz = 0.5;  // within 1 % of its 100 Hz control rate
   EXPECT_API_ERROR(parse_spec(paper_random(), slow), 422, "/reference/band_hz/1");
   EXPECT_NO_THROW((void)parse_spec(with(paper_random(), "/reference/duration_s", 600), kLimits));
+  // A synthesised reference must outlast its fades (the server's fade-in + fade-out).
+  SpecLimits faded = kLimits;
+  faded.min_played_duration_s = 0.5;
+  EXPECT_API_ERROR(parse_spec(with(paper_random(), "/reference/duration_s", 0.4), faded), 422,
+                   "/reference/duration_s");
+  EXPECT_API_ERROR(parse_spec(with(sweep(), "/reference/duration_s", 0.4), faded), 422,
+                   "/reference/duration_s");
+  EXPECT_NO_THROW((void)parse_spec(with(paper_random(), "/reference/duration_s", 0.5), faded));
 }
 
 json sweep() {
