@@ -11,16 +11,9 @@
 
 #include "engine/io/io_protocol.hpp"
 #include "engine/io/io_unit.hpp"
+#include "fuzz_support.hpp"
 
 using namespace shakelab::io;
-
-#define IO_FUZZ_CHECK(cond)                                                                \
-  do {                                                                                     \
-    if (!(cond)) {                                                                         \
-      std::fprintf(stderr, "FUZZ_CHECK failed: %s at %s:%d\n", #cond, __FILE__, __LINE__); \
-      std::abort();                                                                        \
-    }                                                                                      \
-  } while (0)
 
 namespace {
 
@@ -34,17 +27,16 @@ void round_trip(std::span<const std::uint8_t> in) {
   if (proto::decode(in, m) != proto::DecodeError::kNone) return;
   std::uint8_t out[proto::kMaxDatagramBytes];
   const std::size_t n = proto::encode(m, out);
-  IO_FUZZ_CHECK(n == in.size());  // exact sizes: a decoded message re-encodes to its size
+  FUZZ_CHECK(n == in.size());  // exact sizes: a decoded message re-encodes to its size
   M back;
-  IO_FUZZ_CHECK(proto::decode({out, n}, back) == proto::DecodeError::kNone);
-  IO_FUZZ_CHECK(back.header.seq == m.header.seq && back.header.session_id == m.header.session_id);
+  FUZZ_CHECK(proto::decode({out, n}, back) == proto::DecodeError::kNone);
+  FUZZ_CHECK(back.header.seq == m.header.seq && back.header.session_id == m.header.session_id);
   if constexpr (std::is_same_v<M, proto::Reading>) {
-    IO_FUZZ_CHECK(back.sample.channel_count == m.sample.channel_count);
+    FUZZ_CHECK(back.sample.channel_count == m.sample.channel_count);
     for (std::size_t i = 0; i < m.sample.channel_count; ++i)
-      IO_FUZZ_CHECK(same_bits(back.sample.volts[i], m.sample.volts[i]));
+      FUZZ_CHECK(same_bits(back.sample.volts[i], m.sample.volts[i]));
   }
-  if constexpr (std::is_same_v<M, proto::Command>)
-    IO_FUZZ_CHECK(same_bits(back.valve_v, m.valve_v));
+  if constexpr (std::is_same_v<M, proto::Command>) FUZZ_CHECK(same_bits(back.valve_v, m.valve_v));
 }
 
 IoUnit& unit() {
@@ -78,11 +70,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::size_t n = u.on_datagram(in, peer, now, reply);
   if (n > 0) {
     proto::Envelope e;
-    IO_FUZZ_CHECK(proto::decode_envelope({reply, n}, e) == proto::DecodeError::kNone);
+    FUZZ_CHECK(proto::decode_envelope({reply, n}, e) == proto::DecodeError::kNone);
     proto::Reading r;
     proto::HelloAck a;
-    IO_FUZZ_CHECK(proto::decode({reply, n}, r) == proto::DecodeError::kNone ||
-                  proto::decode({reply, n}, a) == proto::DecodeError::kNone);
+    FUZZ_CHECK(proto::decode({reply, n}, r) == proto::DecodeError::kNone ||
+               proto::decode({reply, n}, a) == proto::DecodeError::kNone);
   }
   UnitEvent ev;
   while (u.pop_event(ev)) {
