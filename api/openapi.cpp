@@ -285,7 +285,7 @@ json schemas() {
                          {"fit_residual_rel", nullable(num(""))}},
                         {}, false);
   const json ident_status =
-      str_enum({"queued", "running", "completed", "failed", "interrupted"}, "");
+      str_enum({"queued", "running", "completed", "aborted", "failed", "interrupted"}, "");
   s["Identification"] =
       object({{"id", {{"type", "integer"}}},
               {"status", ident_status},

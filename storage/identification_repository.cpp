@@ -115,17 +115,18 @@ void IdentificationRepository::complete(std::int64_t id, const IdentificationRes
 
 void IdentificationRepository::fail(std::int64_t id, const std::string& finished_at,
                                     const std::string& error, IdentificationStatus end) {
-  if (end != IdentificationStatus::kFailed && end != IdentificationStatus::kInterrupted)
+  if (end != IdentificationStatus::kFailed && end != IdentificationStatus::kInterrupted &&
+      end != IdentificationStatus::kAborted)
     throw std::invalid_argument(id_text(id) + " cannot end as '" + std::string(to_string(end)) +
-                                "' (failed or interrupted)");
+                                "' (aborted, failed or interrupted)");
   Transaction t(db_);
   const auto status = own_status(id);
   if (status != IdentificationStatus::kQueued && status != IdentificationStatus::kRunning) {
     throw Conflict(id_text(id) + " is " + std::string(to_string(status)) +
                    ", only a queued or running identification can fail");
   }
-  auto s = db_.prepare(
-      "UPDATE identifications SET status = ?, finished_at = ?, error = ? WHERE id = ?");
+  auto s =
+      db_.prepare("UPDATE identifications SET status = ?, finished_at = ?, error = ? WHERE id = ?");
   s.bind(1, to_string(end)).bind(2, finished_at).bind(3, error).bind(4, id).run();
   t.commit();
 }
@@ -191,8 +192,8 @@ IdentificationRecord IdentificationRepository::approve(std::int64_t id,
   db_.lock_key("approve:" + table_);
   const auto status = own_status(id);
   if (status != IdentificationStatus::kCompleted) {
-    const bool pending = status == IdentificationStatus::kQueued ||
-                         status == IdentificationStatus::kRunning;
+    const bool pending =
+        status == IdentificationStatus::kQueued || status == IdentificationStatus::kRunning;
     throw Conflict(id_text(id) + " is " + std::string(to_string(status)) +
                    (pending ? " and can be approved once it has completed; wait for its status "
                               "to be completed"

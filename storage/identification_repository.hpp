@@ -73,8 +73,8 @@ class IdentificationRepository {
   /// running -> completed, storing parameters, quality and all spectra in one transaction.
   /// NotFound / Conflict; ConstraintError (nothing written) for a spectrum name used twice.
   void complete(std::int64_t id, const IdentificationResult& result);
-  /// queued|running -> failed (or interrupted: a server stopping it at its shutdown) with the
-  /// message. NotFound / Conflict; std::invalid_argument for any other status.
+  /// queued|running -> failed (or aborted by an operator, or interrupted: a server stopping it
+  /// at its shutdown) with the message. NotFound / Conflict; std::invalid_argument for any other status.
   void fail(std::int64_t id, const std::string& finished_at, const std::string& error,
             IdentificationStatus status = IdentificationStatus::kFailed);
 

@@ -32,10 +32,11 @@ std::string_view name_of(const std::array<std::pair<E, std::string_view>, N>& ta
                               std::to_string(static_cast<int>(value)));
 }
 
-constexpr std::array<std::pair<IdentificationStatus, std::string_view>, 5> kIdentificationStatus{{
+constexpr std::array<std::pair<IdentificationStatus, std::string_view>, 6> kIdentificationStatus{{
     {IdentificationStatus::kQueued, "queued"},
     {IdentificationStatus::kRunning, "running"},
     {IdentificationStatus::kCompleted, "completed"},
+    {IdentificationStatus::kAborted, "aborted"},
     {IdentificationStatus::kFailed, "failed"},
     {IdentificationStatus::kInterrupted, "interrupted"},
 }};

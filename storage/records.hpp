@@ -26,7 +26,7 @@ inline constexpr std::string_view kAllTables = "*";
 /// otherwise the table of that name.
 using TableSelector = std::string;
 
-enum class IdentificationStatus { kQueued, kRunning, kCompleted, kFailed, kInterrupted };
+enum class IdentificationStatus { kQueued, kRunning, kCompleted, kAborted, kFailed, kInterrupted };
 enum class RunStatus { kQueued, kRunning, kCompleted, kAborted, kFailed, kInterrupted };
 enum class Role { kViewer, kOperator, kEngineer };
 

@@ -22,11 +22,9 @@ void ArchiveWriter::identification_completed(std::int64_t id,
   archive_.identifications().complete(id, ir);
 }
 
-void ArchiveWriter::identification_failed(std::int64_t id, const std::string& why,
-                                          bool interrupted) {
-  archive_.identifications().fail(id, now_rfc3339(), why,
-                                  interrupted ? storage::IdentificationStatus::kInterrupted
-                                              : storage::IdentificationStatus::kFailed);
+void ArchiveWriter::identification_ended(std::int64_t id, const std::string& why,
+                                         storage::IdentificationStatus status) {
+  archive_.identifications().fail(id, now_rfc3339(), why, status);
 }
 
 void ArchiveWriter::run_running(std::int64_t id) {
@@ -61,8 +59,9 @@ storage::RunStatus ArchiveWriter::run_finished(std::int64_t id, rt::Job& done,
       if (interrupted) {
         rr.status = storage::RunStatus::kInterrupted;
         rr.abort_reason = "shutdown";
-        rr.abort_detail = "the server shut down during the run (SIGTERM or SIGINT); the run was "
-                          "stopped safely";
+        rr.abort_detail =
+            "the server shut down during the run (SIGTERM or SIGINT); the run was "
+            "stopped safely";
         rr.error = rr.abort_detail;
       }
       break;

@@ -22,8 +22,10 @@ class ArchiveWriter {
 
   void identification_running(std::int64_t id);
   void identification_completed(std::int64_t id, const sysid::IdentificationResult& result);
-  /// `interrupted`: the server's shutdown stopped it (archived interrupted, not failed).
-  void identification_failed(std::int64_t id, const std::string& why, bool interrupted = false);
+  /// Ended without a result: `status` aborted (an operator), interrupted (the server's
+  /// shutdown) or failed (anything else), with `why`.
+  void identification_ended(std::int64_t id, const std::string& why,
+                            storage::IdentificationStatus status);
 
   void run_running(std::int64_t id);
   /// An abort that came before the run reached the loop: aborted at 0 s, no signals.

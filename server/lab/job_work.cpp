@@ -70,7 +70,7 @@ JobEnd JobWork::operator()(const JobTicket& t, JobControl& control) {
 
 void JobWork::fail(const JobTicket& t, const std::string& why) {
   if (t.kind == rt::JobKind::kIdentification)
-    writer_.identification_failed(t.id, why);
+    writer_.identification_ended(t.id, why, storage::IdentificationStatus::kFailed);
   else
     writer_.run_failed(t.id, why);
 }
@@ -106,8 +106,8 @@ JobEnd JobWork::identification(std::int64_t id, JobControl& control) {
         plan, cfg_.plant, control.executor(),
         hooks(control, {req.simulation.noise, req.simulation.seed}, std::nullopt)));
   } catch (const jobs::JobStopped& e) {
-    // The archive knows no "aborted" identification: an operator's abort ends it failed, a
-    // shutdown interrupted, each saying so; nothing of the identification is kept.
+    // An operator's abort ends it aborted, a shutdown interrupted, an interlock failed, each
+    // saying so; nothing of the identification is kept.
     const bool by_command = e.abort.trip.reason == rt::TripReason::kOperator;
     const bool interrupted = by_command && control.shutting_down();
     char at[32];
@@ -120,7 +120,11 @@ JobEnd JobWork::identification(std::int64_t id, JobControl& control) {
     spdlog::warn("identification {} {}", id, why);
     const auto fault = fault_of(e.status, e.abort, link_);
     control.finishing(fault);
-    writer_.identification_failed(id, why, interrupted);
+    using storage::IdentificationStatus;
+    writer_.identification_ended(id, why,
+                                 interrupted  ? IdentificationStatus::kInterrupted
+                                 : by_command ? IdentificationStatus::kAborted
+                                              : IdentificationStatus::kFailed);
     return {interrupted ? "interrupted" : by_command ? "aborted" : "failed", fault};
   }
   control.finishing(std::nullopt);

@@ -176,7 +176,7 @@ class Server:
         r = self.post("/api/v1/identifications", body or SMALL_IDENT, role="operator")
         assert r.status_code == 202, r.text
         ident = self.wait_status(f"/api/v1/identifications/{r.json()['id']}",
-                                 {"completed", "failed", "interrupted"})
+                                 {"completed", "aborted", "failed", "interrupted"})
         assert ident["status"] == "completed", ident
         if approve:
             a = self.post(f"/api/v1/identifications/{ident['id']}/approve", role="engineer")

@@ -101,8 +101,8 @@ def test_operator_aborts_an_identification(make_server):
     assert s.post(path + "/abort", role="viewer").status_code == 403
     a = s.post(path + "/abort", role="operator")
     assert a.status_code == 202, a.text
-    done = s.wait_status(path, {"completed", "failed", "interrupted"})
-    assert done["status"] == "failed", done
+    done = s.wait_status(path, {"completed", "aborted", "failed", "interrupted"})
+    assert done["status"] == "aborted", done
     assert done["error"].startswith("aborted by operator at "), done
     assert done["hydraulic_parameters"] is None and not done["approved"]
     # Nothing half-written: no spectra; the table is idle (an abort is no fault) and usable.

@@ -126,6 +126,63 @@ TEST_P(Migrations, ArchiveOfSchema2KeepsItsRecordsAsTable1) {
   EXPECT_TRUE(std::signbit(signals[0].samples[1]));
 }
 
+TEST_P(Migrations, Schema5LetsAnIdentificationEndAbortedAndKeepsEveryReference) {
+  {
+    auto db = open_database(url());
+    migrate(*db, embedded_migrations(db->dialect()), 4);
+    auto lock = db->lock();
+    db->exec(
+        "INSERT INTO specs (id, name, created_at, created_by, reference_kind, controller_kind, "
+        "document) VALUES (7, 'old', 't', 'alice', 'random', 'fl_tvc', '{}')");
+    db->exec(
+        "INSERT INTO identifications (id, status, request, created_at, created_by, table_name) "
+        "VALUES (3, 'completed', '{}', 't', 'carol', 'north'), "
+        "(4, 'failed', '{}', 't', 'carol', 'north')");
+    db->exec(
+        "INSERT INTO identification_spectra (identification_id, name, kind, data) "
+        "VALUES (3, 'freq_hz', 'real', 'xx')");
+    db->exec(
+        "INSERT INTO identification_approvals (identification_id, approved_by, approved_at, "
+        "table_name) VALUES (3, 'erin', 't', 'north')");
+    db->exec(
+        "INSERT INTO runs (id, spec_id, identification_id, status, level_db, request, "
+        "created_at, created_by) VALUES (9, 7, 3, 'completed', 0, '{}', 't', 'bob')");
+    // Before version 5 the archive has no aborted identification.
+    EXPECT_THROW(db->exec("UPDATE identifications SET status = 'aborted' WHERE id = 4"),
+                 StorageError);
+    migrate(*db, embedded_migrations(db->dialect()), 5);
+  }
+  Archive archive(url(), "north");
+  // The rebuilt table kept its rows, and nothing that refers to it was dropped with it.
+  const auto three = archive.identifications().get(3);
+  ASSERT_TRUE(three.has_value());
+  EXPECT_EQ(three->status, IdentificationStatus::kCompleted);
+  EXPECT_EQ(three->table_name, "north");
+  EXPECT_EQ(archive.identifications().approved_id(), 3);
+  EXPECT_EQ(archive.runs().get(9)->identification_id, 3);
+  auto& db = archive.database();
+  {
+    auto lock = db.lock();
+    auto s = db.prepare("SELECT count(*) FROM identification_spectra WHERE identification_id = 3");
+    ASSERT_TRUE(s.step());
+    EXPECT_EQ(s.column_int64(0), 1);
+  }
+  // References are enforced again: a spectrum of no identification is refused.
+  EXPECT_THROW(db.exec("INSERT INTO identification_spectra (identification_id, name, kind, data) "
+                       "VALUES (99, 'x', 'real', 'xx')"),
+               StorageError);
+  // And an operator's abort is archived as such.
+  NewIdentification ni;
+  ni.request = "{}";
+  ni.created_at = "t";
+  ni.created_by = "carol";
+  const auto id = archive.identifications().insert(ni);
+  archive.identifications().mark_running(id, "t");
+  archive.identifications().fail(id, "t", "aborted by operator at 1.000 s",
+                                 IdentificationStatus::kAborted);
+  EXPECT_EQ(archive.identifications().get(id)->status, IdentificationStatus::kAborted);
+}
+
 TEST_P(Migrations, ReopeningIsIdempotentAndKeepsData) {
   std::int64_t spec_id = 0;
   {

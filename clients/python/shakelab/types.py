@@ -27,7 +27,7 @@ class Spec(Resource):
 
 class Identification(Resource):
     kind = "identification"
-    FINAL = frozenset({"completed", "failed", "interrupted"})
+    FINAL = frozenset({"completed", "aborted", "failed", "interrupted"})
 
 
 class Run(Resource):
