@@ -45,7 +45,7 @@ Lab::Lab(const Config& cfg, storage::Archive& archive, telemetry::Hub& hub, Tabl
       scheduler_(
           table.loop, [this](const JobTicket& t, JobControl& c) { return work_(t, c); },
           [this](const JobTicket& t, const std::string& why) { work_.fail(t, why); },
-          [this] { broadcast_state(); }),
+          [this] { pump_.request_state(); }),
       views_({archive, scheduler_, table.loop, identifications_, plant_kind(), cfg_.server.pace,
               cfg_.plant.dt_s, table.link}),
       pump_(

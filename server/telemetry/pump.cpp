@@ -37,10 +37,14 @@ void Pump::stop() {
 void Pump::main() {
   rt::LoopState last_state = loop_.state();
   while (!stop_) {
+    // State first, then the rings: the loop emits a job's events before it changes state or
+    // hands the job back, so what is drained after reading a new state includes them, and a
+    // viewer gets "job_finished" before the table's "idle" (never the other way round).
+    const auto st = loop_.state();
+    const bool asked = state_asked_.exchange(false, std::memory_order_acq_rel);
     const bool samples = drain_samples();
     const bool events = drain_events();
-    const auto st = loop_.state();
-    if (st != last_state) {
+    if (st != last_state || asked) {
       last_state = st;
       if (state_changed_) state_changed_();
     }

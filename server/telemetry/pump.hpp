@@ -32,6 +32,9 @@ class Pump {
   Pump& operator=(const Pump&) = delete;
 
   void start();
+  /// Broadcast the table's state after the loop's events already emitted (thread-safe; the
+  /// scheduler calls it when a job is admitted, finishing or gone).
+  void request_state() noexcept { state_asked_.store(true, std::memory_order_release); }
   /// Drains what is left once more, then joins the thread. Idempotent.
   void stop();
 
@@ -48,6 +51,7 @@ class Pump {
   std::vector<rt::TelemetrySample> buf_;
   std::vector<Sample> out_;
   std::atomic<bool> stop_{false};
+  std::atomic<bool> state_asked_{false};
   std::thread thread_;
 };
 

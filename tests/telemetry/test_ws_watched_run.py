@@ -152,3 +152,12 @@ def test_state_and_job_events_arrive(watched):
         assert ev[1]["detail"] == "completed"
         states = [s["state"] for s in w.states()]
         assert "running" in states and states[-1] == "idle", (i, states)
+        # A viewer learns the job's end before the table turns idle: between the run's
+        # job_finished and the end of the stream there is an idle state, and no idle state
+        # comes between the run's job_started and its job_finished.
+        kinds = [(m.get("type"), m.get("state") or m.get("event"), (m.get("job") or {}).get("id"))
+                 for m in parsed if m.get("type") in ("state", "event")]
+        started = kinds.index(("event", "job_started", run_id))
+        finished = kinds.index(("event", "job_finished", run_id))
+        assert ("state", "idle", None) not in kinds[started:finished], (i, kinds[started:finished + 1])
+        assert any(k[:2] == ("state", "idle") for k in kinds[finished:]), (i, kinds[finished:])
