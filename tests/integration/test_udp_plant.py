@@ -119,16 +119,36 @@ def start_run(server, spec_id, **extra):
     return r.json()["id"]
 
 
-def wait_moving(server, plant_s, timeout_s=30.0):
+def wait_moving(server, plant_s, run_id=None, timeout_s=30.0):
     """Waits until the run on the table has been on the loop for plant_s of plant time. The
-    table is "running" from admission on, before the job's session with the unit is open."""
+    table is "running" from admission on, before the job's session with the unit is open.
+    With run_id, a run that ended before (a machine stall tripping io) skips the test."""
     deadline = time.monotonic() + timeout_s
     while True:
         job = server.get("/api/v1/table").json().get("current_job")
         if job and job.get("elapsed_s", 0.0) >= plant_s:
             return
+        if run_id is not None and not job:
+            run = server.get(f"/api/v1/runs/{run_id}").json()
+            if run["status"] not in ("queued", "running"):
+                skip_if_stalled(server, run)
+                raise AssertionError(f"the run ended before {plant_s} s of plant time: {run}")
         assert time.monotonic() < deadline, f"the run did not reach {plant_s} s of plant time"
         time.sleep(0.02)
+
+
+def skip_if_stalled(server, run, max_missed=50):
+    """Nobody injects faults in the tests that call this: a link silent for twice max_missed
+    on loopback, or a unit whose watchdog saw no command in time, is the machine descheduling
+    the loop or the unit (seen at load 10-20 on 2 cores, the real-time threads throttled). The
+    io stop was the right answer; the skip message says how long the stall was. On an
+    unloaded machine (CI) the run goes on."""
+    link = server.get("/api/v1/table").json()["loop"]["io"]
+    stalled = (link["longest_missed_burst"] > 2 * max_missed
+               or "stopped following commands" in (run.get("abort_detail") or ""))
+    if run["status"] == "aborted" and run["abort_reason"] == "io" and stalled:
+        pytest.skip(f"the machine stalled the link {link['longest_missed_burst'] / 10:.1f} ms: "
+                    f"the run rightly stopped for io ({run['abort_detail']})")
 
 
 def udp_config(max_missed=50, watchdog_ms=None):
@@ -189,15 +209,7 @@ def test_realtime_20_s_run_reports_round_trip_and_losses(make_server, make_unit)
           f"{link['corrupt']} longest missed burst {link['longest_missed_burst']}; round trip "
           f"p50 {link['rtt_us']['p50']:.1f} p99 {link['rtt_us']['p99']:.1f} "
           f"p99.9 {link['rtt_us']['p999']:.1f} max {link['rtt_us']['max']:.1f} us")
-    stalled = (link["longest_missed_burst"] > 2 * 50
-               or "stopped following commands" in (run.get("abort_detail") or ""))
-    if run["status"] == "aborted" and run["abort_reason"] == "io" and stalled:
-        # Nobody injects faults here: a link silent for twice max_missed on loopback, or a unit
-        # whose watchdog saw no command in time, is the machine descheduling the loop or the unit (seen at load 20 on 2 cores, with the
-        # real-time threads throttled). The io stop was the right answer; the figures above
-        # say how long the stall was. On an unloaded machine (CI) the run completes.
-        pytest.skip(f"the machine stalled the link {link['longest_missed_burst'] / 10:.1f} ms: "
-                    f"the run rightly stopped for io ({run['abort_detail']})")
+    skip_if_stalled(hw, run)
     assert run["status"] == "completed", run
     assert run["metrics"]["duration_s"] == pytest.approx(20.0, abs=1e-3)
     assert link["mode"] == "realtime"
@@ -214,7 +226,7 @@ def test_killed_unit_aborts_the_run_with_io_and_faults_the_table(make_server, ma
                      extra_args=["--plant", f"udp://{unit.address}"])
     spec_id = hw.create_spec(open_loop_spec(5.0))["id"]
     run_id = start_run(hw, spec_id)
-    wait_moving(hw, 1.0)
+    wait_moving(hw, 1.0, run_id)
     unit.kill()
     run = hw.wait_status(f"/api/v1/runs/{run_id}", {"completed", "aborted", "failed"})
     assert run["status"] == "aborted", (run.get("error"), run)
@@ -248,8 +260,7 @@ def test_sigkill_of_the_server_leaves_the_unit_to_ramp_and_hold(make_server, mak
     hw = make_server(subdir="crash", pace="realtime", config=udp_config(),
                      extra_args=["--plant", f"udp://{unit.address}"])
     spec_id = hw.create_spec(open_loop_spec(8.0, amplitude_v=0.6))["id"]
-    start_run(hw, spec_id)
-    wait_moving(hw, 1.5)  # the table swinging at up to 0.14 m/s
+    wait_moving(hw, 1.5, start_run(hw, spec_id))  # the table swinging at up to 0.14 m/s
     killed = time.monotonic()
     hw.crash()
     trip = unit.wait_for("watchdog_tripped", 5)

@@ -58,6 +58,7 @@ def watched(server):
     result["signals"] = server.get(f"/api/v1/runs/{run['id']}/signals", names=",".join(SIGNALS),
                                    decimate=DECIMATE)
     result["watchers"] = watchers
+    result["control_watchers"] = control
     print(f"overruns: control run {result['control_overruns']}, with the stalled client "
           f"{result['run_overruns']}")
     return result
@@ -107,16 +108,26 @@ def test_stalled_client_does_not_change_overruns(watched):
         watched["run_overruns"], watched["control_overruns"], cycles)
 
 
+def _longest_gaps(watchers, run_id):
+    out = []
+    for w in watchers:
+        times = [t for t, _ in w.job_frames("run", run_id)]
+        out.append((len(times), max(b - a for a, b in zip(times, times[1:]))))
+    return out
+
+
 def test_readers_frames_keep_the_frame_rate(watched):
     run_id = watched["run"]["id"]
     duration_s = watched["run"]["metrics"]["duration_s"]
-    for i, w in enumerate(watched["watchers"]):
-        times = [t for t, _ in w.job_frames("run", run_id)]
+    # The control run's readers measure what the machine itself does to 20 asyncio readers in
+    # one process (at load 10 on 2 cores a reader is descheduled for up to ~0.5 s); a frame held
+    # up behind the stalled client would be a gap of many frame periods beyond that.
+    control = _longest_gaps(watched["control_watchers"], watched["control"]["id"])
+    bound = min(max(10 / FRAME_RATE_HZ, 2 * max(g for _, g in control) + 0.2), duration_s / 2)
+    for i, (n, gap) in enumerate(_longest_gaps(watched["watchers"], run_id)):
         # One frame per 1/25 s of loop time; in realtime the loop time is wall time.
-        assert len(times) >= int(duration_s * FRAME_RATE_HZ) - 1, (i, len(times), duration_s)
-        gaps = [b - a for a, b in zip(times, times[1:])]
-        # A frame held up behind the stalled client would show as a gap of many frame periods.
-        assert max(gaps) < 10 / FRAME_RATE_HZ, f"reader {i}: longest gap {max(gaps):.3f} s"
+        assert n >= int(duration_s * FRAME_RATE_HZ) - 1, (i, n, duration_s)
+        assert gap < bound, f"reader {i}: longest gap {gap:.3f} s (bound {bound:.3f} s)"
 
 
 def test_stalled_client_lost_frames_and_is_told(watched):
