@@ -9,7 +9,9 @@
 #include "engine/control/drive.hpp"
 #include "engine/control/feedback_linearization.hpp"
 #include "engine/control/fl_tvc_controller.hpp"
+#include "engine/control/low_frequency_if.hpp"
 #include "engine/control/response_shaping.hpp"
+#include "engine/signal/conditioning.hpp"
 #include "engine/signal/integration.hpp"
 #include "engine/sysid/excitation.hpp"
 
@@ -112,17 +114,29 @@ std::unique_ptr<rt::Job> build_run_job(const RunInputs& in, const KnownPlant& kn
     case ControllerKind::kFlTvc:
     case ControllerKind::kFl: {
       require_identification(ident, "fl_tvc/fl");
-      const auto motion =
-          signal::integrate_band_limited(a, known.dt_s, in.band_lo_hz, in.band_hi_hz);
+      signal::IntegratedMotion motion;
+      if (in.rest_to_rest) {
+        auto m = signal::integrate_from_rest(a, known.dt_s);
+        motion.velocity = std::move(m.velocity);
+        motion.displacement = std::move(m.displacement);
+      } else {
+        motion = signal::integrate_band_limited(a, known.dt_s, in.band_lo_hz, in.band_hi_hz);
+      }
       const bool improved = in.controller.variant == control::Variant::kImproved;
       // Improved: the IF advanced one step and frequency-smoothed above 20 Hz
       // (control/response_shaping.hpp), then convolved linearly.
       const control::ResponseShaping shaping;
+      const sysid::FrequencyResponse response =
+          in.low_frequency_model ? control::extend_low_frequency(ident->response) : ident->response;
+      if (!in.fl_drive_n_s.empty() && in.fl_drive_n_s.size() != a.size())
+        throw std::invalid_argument("the given FL drive and the reference lengths differ");
       const auto dp =
-          control::fl_drive(a, known.dt_s,
-                            improved ? control::shape_response(ident->response, known.dt_s, shaping)
-                                     : ident->response,
-                            convolution_of(in.controller.variant));
+          !in.fl_drive_n_s.empty()
+              ? in.fl_drive_n_s
+              : control::fl_drive(
+                    a, known.dt_s,
+                    improved ? control::shape_response(response, known.dt_s, shaping) : response,
+                    convolution_of(in.controller.variant));
       job->setpoints = control::make_fl_setpoints(a, motion.velocity, motion.displacement, dp);
       const auto fl = control::FlParams::from_estimate(
           ident->hydraulics, known.chamber_volume_m3, known.supply_pressure_pa,

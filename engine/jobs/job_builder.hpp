@@ -26,9 +26,22 @@ struct RunInputs {
   /// Band of the reference, for the drift-free integration of d_ref and v_ref.
   double band_lo_hz = 0.5;
   double band_hi_hz = 100.0;
+  /// The reference starts and ends at rest (signal::rest_to_rest_taper, e.g. a conditioned
+  /// record): d_ref and v_ref are then its exact integrals from rest, which is the motion the
+  /// acceleration implies for a table starting at rest. A band-limited integral drops the
+  /// record's mean displacement and its slowest content, so d_ref(0) != 0 and the TVC's
+  /// displacement term would pull the table away from the motion the drive produces (about
+  /// 1 % of El Centro's rms error below 0.5 Hz, measured).
+  bool rest_to_rest = false;
+  /// fl/fl_tvc: below the band the identification resolves, use the rigid-mass impedance fitted
+  /// to its good lines (control/low_frequency_if.hpp) instead of the coherence-shrunk IF.
+  bool low_frequency_model = false;
   control::ControllerConfig controller;
   /// For classical iterations after the first and for open_loop: the voltage drive to play.
   std::vector<double> drive_v;
+  /// For fl/fl_tvc: a drive Aw dP_des/dt (N/s, unit level, a_ref's length) to play instead of
+  /// IF x FFT(a_ref), e.g. one refined by pre-runs (control/drive_refinement.hpp).
+  std::vector<double> fl_drive_n_s;
   double level_scale = 1.0;
   double fade_in_s = 0.0;
   double fade_out_s = 0.0;

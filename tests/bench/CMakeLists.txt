@@ -11,3 +11,7 @@ foreach(src IN LISTS BENCH_SOURCES)
     target_link_libraries(${name} PRIVATE shakelab_server)
   endif()
 endforeach()
+# The figures of issue 15's goals (pre-runs on two earthquake records); prints, is not a test.
+add_executable(seismic_goals seismic_goals.cpp)
+target_link_libraries(seismic_goals PRIVATE shakelab_engine)
+target_compile_definitions(seismic_goals PRIVATE SHAKELAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

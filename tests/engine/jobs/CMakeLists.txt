@@ -8,3 +8,5 @@ shakelab_gtest(test_jobs_memory SOURCES test_job_memory.cpp LIBS shakelab_engine
 shakelab_gtest(test_jobs_planned_stop_sim SOURCES test_planned_stop_sim.cpp LIBS shakelab_engine
   LABELS engine jobs)
 shakelab_gtest(test_jobs_verdict SOURCES test_verdict.cpp LIBS shakelab_engine LABELS engine jobs)
+shakelab_gtest(test_jobs_prediction SOURCES test_prediction.cpp LIBS shakelab_engine
+  LABELS engine jobs)
