@@ -1,10 +1,43 @@
 #include "api/engine_reference.hpp"
 
 namespace shakelab::api {
+namespace {
 
-jobs::ReferenceSpec to_engine(const Reference& reference) {
+signal::Baseline baseline_of(BaselineKind b) {
+  switch (b) {
+    case BaselineKind::kNone:
+      return signal::Baseline::kNone;
+    case BaselineKind::kQuadratic:
+      return signal::Baseline::kQuadratic;
+    case BaselineKind::kLinear:
+      break;
+  }
+  return signal::Baseline::kLinear;
+}
+
+std::optional<jobs::RecordConditioning> conditioning_of(const RecordConditioning& c,
+                                                        const SpecLimits& limits,
+                                                        double level_db) {
+  if (c.mode != ConditioningMode::kAuto) return std::nullopt;
+  jobs::RecordConditioning e;
+  e.options.baseline = baseline_of(c.baseline);
+  e.options.taper_s = c.taper_s;
+  e.options.highpass_hz = c.highpass_hz;
+  e.auto_highpass = !c.highpass_hz;
+  // The envelope applies to the record as played, i.e. at the spec's level.
+  const double g = level_gain(level_db);
+  e.envelope.max_displacement_m = limits.stroke_limit_m / g;
+  e.envelope.max_velocity_m_s = limits.velocity_limit_m_s / g;
+  e.envelope.margin = limits.conditioning_margin;
+  return e;
+}
+
+}  // namespace
+
+jobs::ReferenceSpec to_engine(const Reference& reference, const SpecLimits& limits,
+                              double level_db) {
   return std::visit(
-      [](const auto& r) -> jobs::ReferenceSpec {
+      [&](const auto& r) -> jobs::ReferenceSpec {
         using T = std::decay_t<decltype(r)>;
         if constexpr (std::is_same_v<T, RandomReference>) {
           signal::RandomReferenceSpec s;
@@ -23,25 +56,34 @@ jobs::ReferenceSpec to_engine(const Reference& reference) {
                                       r.sweep == SweepLaw::kLog ? signal::SweepKind::kLogarithmic
                                                                 : signal::SweepKind::kLinear};
         } else {
-          return jobs::RecordReference{r.dt_s, r.accel_m_s2, r.scale};
+          return jobs::RecordReference{r.dt_s, r.accel_m_s2, r.scale,
+                                       conditioning_of(r.conditioning, limits, level_db)};
         }
       },
       reference);
 }
 
-jobs::BuiltReference built_reference(const SpecDocument& spec, double dt_s) {
-  if (spec.reference) return jobs::build_reference(to_engine(*spec.reference), dt_s);
+jobs::BuiltReference built_reference(const SpecDocument& spec, double dt_s,
+                                     const SpecLimits& limits) {
+  if (spec.reference)
+    return jobs::build_reference(to_engine(*spec.reference, limits, spec.level_db), dt_s);
   jobs::BuiltReference out;
   out.a_m_s2.assign(spec.controller.drive.samples_v.size(), 0.0);
   return out;
 }
 
-jobs::RunInputs run_inputs(const SpecDocument& spec, double dt_s) {
-  auto ref = built_reference(spec, dt_s);
+jobs::RunInputs run_inputs(const SpecDocument& spec, double dt_s, const SpecLimits& limits) {
+  auto ref = built_reference(spec, dt_s, limits);
   jobs::RunInputs in;
   in.a_ref_m_s2 = std::move(ref.a_m_s2);
   in.band_lo_hz = ref.band.lo_hz;
   in.band_hi_hz = ref.band.hi_hz;
+  in.rest_to_rest = ref.rest_to_rest;
+  // The seismic path (issue 15): below 1 Hz the rigid-mass impedance instead of a noisy
+  // identification, and Eq 19's velocity term from the reference (noise-free; with the
+  // estimate it cost El Centro 1.6 % of its rms below 3 Hz, measured).
+  in.low_frequency_model = ref.rest_to_rest;
+  in.fl_velocity_from_reference = ref.rest_to_rest;
   in.controller = spec.controller.config;
   in.level_scale = level_gain(spec.level_db);
   if (spec.controller.config.kind == control::ControllerKind::kOpenLoop)
@@ -49,9 +91,15 @@ jobs::RunInputs run_inputs(const SpecDocument& spec, double dt_s) {
   return in;
 }
 
-ReferenceSummary reference_summary(const SpecDocument& spec, double dt_s) {
-  const auto ref = built_reference(spec, dt_s);
-  const auto st = jobs::played_reference_stats(ref, level_gain(spec.level_db), dt_s);
+ReferenceSummary reference_summary(const SpecDocument& spec, double dt_s,
+                                   const SpecLimits& limits) {
+  return reference_summary(spec, built_reference(spec, dt_s, limits), spec.level_db, dt_s);
+}
+
+ReferenceSummary reference_summary(const SpecDocument& spec, const jobs::BuiltReference& ref,
+                                   double level_db, double dt_s) {
+  const double g = level_gain(level_db);
+  const auto st = jobs::played_reference_stats(ref, g, dt_s);
   ReferenceSummary s;
   s.dt_s = dt_s;
   s.samples = ref.a_m_s2.size();
@@ -60,6 +108,23 @@ ReferenceSummary reference_summary(const SpecDocument& spec, double dt_s) {
   s.rms_accel_m_s2 = st.rms_accel_m_s2;
   s.peak_velocity_m_s = st.peak_velocity_m_s;
   s.peak_displacement_m = st.peak_displacement_m;
+  if (ref.conditioning && spec.reference &&
+      std::holds_alternative<RecordReference>(*spec.reference)) {
+    const auto& c = *ref.conditioning;
+    ConditioningSummary sum;
+    sum.requested = std::get<RecordReference>(*spec.reference).conditioning;
+    sum.highpass_auto = c.highpass_auto;
+    sum.highpass_fits = c.highpass_fits;
+    sum.highpass_hz = c.highpass_hz;
+    sum.rms_accel_change_rel = c.rms_accel_change_rel;
+    sum.accel_difference_rms_rel = c.accel_difference_rms_rel;
+    sum.spectrum_change_max_rel = c.spectrum_change_max_rel;
+    sum.spectrum_change_at_hz = c.spectrum_change_at_hz;
+    sum.original_peak_accel_m_s2 = c.original_peak_accel_m_s2 * g;
+    sum.original_peak_velocity_m_s = c.original_peak_velocity_m_s * g;
+    sum.original_peak_displacement_m = c.original_peak_displacement_m * g;
+    s.conditioning = sum;
+  }
   return s;
 }
 

@@ -112,6 +112,25 @@ json schemas() {
   s["SineSweepReference"]["example"] = {{"kind", "sine_sweep"}, {"f0_hz", 1},
                                         {"f1_hz", 80},          {"duration_s", 20},
                                         {"amplitude_m_s2", 5},  {"sweep", "log"}};
+  s["RecordConditioning"] =
+      object({{"mode", str_enum({"none", "auto"},
+                                "none (default): played as given; auto: baseline, "
+                                "zero-phase high-pass, rest-to-rest tapers")},
+              {"baseline", str_enum({"none", "linear", "quadratic"},
+                                    "polynomial fitted to the displacement drift; default linear")},
+              {"highpass_hz",
+               {{"oneOf",
+                 {num_range("corner of the zero-phase order-4 Butterworth^2 high-pass, below the "
+                            "record's Nyquist frequency",
+                            0, true, std::nullopt),
+                  str_enum({"auto"},
+                           "the lowest corner keeping the conditioned peaks inside the "
+                           "table's stroke and velocity limits with the configured margin")}},
+                {"description", "default auto"}}},
+              {"taper_s",
+               num_range("rest-to-rest taper at each end, s; at most half the record; default 1", 0,
+                         true, std::nullopt)}},
+             {});
   s["RecordSamplesReference"] =
       object({{"kind", str_enum({"record"}, "recorded acceleration")},
               {"format", str_enum({"samples"}, "default samples")},
@@ -122,7 +141,8 @@ json schemas() {
                  j["minItems"] = 4;
                  return j;
                }()},
-              {"scale", num_range("factor on the samples; default 1", 0, true, std::nullopt)}},
+              {"scale", num_range("factor on the samples; default 1", 0, true, std::nullopt)},
+              {"conditioning", ref("RecordConditioning")}},
              {"kind", "dt_s", "accel_m_s2"});
   s["RecordSamplesReference"]["example"] = {
       {"kind", "record"}, {"dt_s", 0.005}, {"accel_m_s2", {0.0, 0.5, -0.25, 0.0}}, {"scale", 1.0}};
@@ -130,7 +150,8 @@ json schemas() {
       object({{"kind", str_enum({"record"}, "recorded acceleration")},
               {"format", str_enum({"at2"}, "PEER NGA .AT2 text, either header form, values in g")},
               {"text", {{"type", "string"}, {"description", "the whole .AT2 file"}}},
-              {"scale", num_range("factor on the record; default 1", 0, true, std::nullopt)}},
+              {"scale", num_range("factor on the record; default 1", 0, true, std::nullopt)},
+              {"conditioning", ref("RecordConditioning")}},
              {"kind", "format", "text"});
   s["RecordAt2Reference"]["example"] = {
       {"kind", "record"},
@@ -221,8 +242,23 @@ json schemas() {
                                   {"peak_accel_m_s2", num("")},
                                   {"rms_accel_m_s2", num("")},
                                   {"peak_velocity_m_s", num("")},
-                                  {"peak_displacement_m", num("")}},
+                                  {"peak_displacement_m", num("")},
+                                  {"conditioning", ref("ConditioningSummary")}},
                                  {}, false);
+  s["ConditioningSummary"] = object(
+      {{"mode", str_enum({"none", "auto"}, "")},
+       {"baseline", str_enum({"none", "linear", "quadratic"}, "")},
+       {"taper_s", num("s")},
+       {"highpass_auto", {{"type", "boolean"}}},
+       {"highpass_fits", {{"type", "boolean"}, {"description", "auto: a corner up to 5 Hz fits"}}},
+       {"highpass_hz", num("corner used")},
+       {"rms_accel_change_rel", num("rms(conditioned)/rms(given) - 1")},
+       {"accel_difference_rms_rel", num("rms(conditioned - given)/rms(given)")},
+       {"spectrum_change_max_rel",
+        num("largest |Sa_c/Sa_o - 1| of the 5 %-damped pseudo-acceleration above 2 x corner")},
+       {"spectrum_change_at_hz", num("where it is")},
+       {"original", {{"type", "object"}, {"description", "peaks of the record as given"}}}},
+      {}, false);
   s["SpecResource"] =
       object({{"id", {{"type", "integer"}}},
               {"status", str_enum({"created"}, "")},
@@ -323,7 +359,9 @@ json schemas() {
               {"identification_id",
                {{"type", "integer"}, {"minimum", 1}, {"description", "default: the approved one"}}},
               {"simulation", ref("Simulation")},
-              {"pace", str_enum({"fast", "realtime"}, "default: the server's pace")}},
+              {"pace", str_enum({"fast", "realtime"}, "default: the server's pace")},
+              {"level_db",
+               num_range("level of this run, dB; default the spec's level_db", -40, false, 12)}},
              {"spec_id"});
   s["RunRequest"]["example"] = {{"spec_id", 1}, {"simulation", {{"noise", false}, {"seed", 1}}}};
   s["BandError"] = object({{"band_hz", num_array("")}, {"rms_m_s2", num("")}}, {}, false);

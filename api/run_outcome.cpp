@@ -45,7 +45,26 @@ json to_json(const jobs::Verdict& v) {
   return {{"passed", v.passed ? json(*v.passed) : json(nullptr)}, {"reasons", v.reasons}};
 }
 
+jobs::Criteria criteria_of(const SpecDocument& spec) {
+  const auto& a = spec.acceptance;
+  return {a.accel_error_rms_m_s2, a.response_spectrum, a.psd};
+}
+
 void add_outcome(json& metrics, const jobs::RunMetrics& m, const jobs::Verdict& v) {
+  if (const auto& r = v.response_spectrum) {
+    metrics["response_spectrum"] = {{"freq_hz", r->freq_hz},     {"required", r->required},
+                                    {"achieved", r->achieved},   {"ratio_min", r->ratio_min},
+                                    {"ratio_max", r->ratio_max}, {"passed", r->passed}};
+  } else if (v.response_spectrum_error) {
+    metrics["response_spectrum"] = {{"passed", false}, {"error", *v.response_spectrum_error}};
+  }
+  if (const auto& p = v.psd) {
+    metrics["psd"] = {{"freq_hz", p->freq_hz},   {"reference", p->reference},
+                      {"measured", p->measured}, {"worst_db", p->worst_db},
+                      {"worst_freq_hz", p->worst_freq_hz}, {"passed", p->passed}};
+  } else if (v.psd_error) {
+    metrics["psd"] = {{"passed", false}, {"error", *v.psd_error}};
+  }
   metrics["record"] = to_json(m.record);
   metrics["stop"] = m.stop ? to_json(*m.stop) : json(nullptr);
   metrics["acceptance"] = to_json(v);

@@ -3,6 +3,7 @@
 /// stop that ended it early and the verdict. Serialises the engine's value types directly.
 #include <nlohmann/json.hpp>
 
+#include "api/spec.hpp"
 #include "engine/jobs/run_metrics.hpp"
 #include "engine/jobs/verdict.hpp"
 
@@ -17,8 +18,12 @@ namespace shakelab::api {
 /// `{"passed": true|false|null, "reasons": [..]}`.
 [[nodiscard]] nlohmann::json to_json(const jobs::Verdict& v);
 
+/// The criteria a run of `spec` is judged against (its acceptance block).
+[[nodiscard]] jobs::Criteria criteria_of(const SpecDocument& spec);
+
 /// Adds "record", "stop" (null when the run completed), "acceptance" and "acceptance_passed"
-/// to a run's metrics object.
+/// to a run's metrics object, and "response_spectrum" / "psd" for the criteria evaluated
+/// (`{"passed": false, "error": ".."}` for one that could not be).
 void add_outcome(nlohmann::json& metrics, const jobs::RunMetrics& m, const jobs::Verdict& v);
 
 /// Makes a metrics object of a run that did not complete read failed: acceptance_passed false,

@@ -19,7 +19,7 @@ Pace pace_from_string(const std::string& text) {
 
 RunRequest parse_run_request(const json& body) {
   if (!body.is_object()) throw validation("/", "the run request must be a JSON object");
-  reject_unknown_keys(body, "", {"spec_id", "identification_id", "simulation", "pace"});
+  reject_unknown_keys(body, "", {"spec_id", "identification_id", "simulation", "pace", "level_db"});
   RunRequest r;
   r.spec_id = require<std::int64_t>(body, "/spec_id");
   if (r.spec_id < 1) {
@@ -35,6 +35,12 @@ RunRequest parse_run_request(const json& body) {
   if (!absent(body, "/pace")) {
     r.pace = pace_from_string(one_of(body, "/pace", {"fast", "realtime"}, "fast"));
   }
+  r.level_db = optional<double>(body, "/level_db");
+  if (r.level_db && !(*r.level_db >= kMinRunLevelDb && *r.level_db <= kMaxRunLevelDb)) {
+    throw validation("/level_db", "/level_db = " + fmt_num(*r.level_db) + " dB is outside [" +
+                                      fmt_num(kMinRunLevelDb) + ", " + fmt_num(kMaxRunLevelDb) +
+                                      "]");
+  }
   return r;
 }
 
@@ -42,7 +48,8 @@ json to_json(const RunRequest& r) {
   return {{"spec_id", r.spec_id},
           {"identification_id", r.identification_id ? json(*r.identification_id) : json()},
           {"simulation", r.simulation ? to_json(*r.simulation) : json()},
-          {"pace", r.pace ? json(to_string(*r.pace)) : json()}};
+          {"pace", r.pace ? json(to_string(*r.pace)) : json()},
+          {"level_db", r.level_db ? json(*r.level_db) : json()}};
 }
 
 }  // namespace shakelab::api

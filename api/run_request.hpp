@@ -16,10 +16,15 @@ struct RunRequest {
   std::optional<std::int64_t> identification_id;  ///< absent = the approved one
   std::optional<SimulationOptions> simulation;    ///< present -> 409 on a hardware plant
   std::optional<Pace> pace;                       ///< absent = the server's configured pace
+  /// Level of this run, dB (absent = the spec's level_db), in [kMinRunLevelDb, kMaxRunLevelDb].
+  std::optional<double> level_db;
 };
 
+inline constexpr double kMinRunLevelDb = -40.0;
+inline constexpr double kMaxRunLevelDb = 12.0;
+
 /// Parses {"spec_id": N (required, >= 1), "identification_id": M (>= 1), "simulation":
-/// {"noise","seed"}, "pace": "fast|realtime"}; 422 naming the field.
+/// {"noise","seed"}, "pace": "fast|realtime", "level_db": L}; 422 naming the field.
 [[nodiscard]] RunRequest parse_run_request(const nlohmann::json& body);
 
 /// Normalised request (simulation/pace/identification_id null when not given).

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <tuple>
 
 #include "api/at2.hpp"
 #include "api/json_body.hpp"
@@ -134,7 +135,7 @@ RecordReference parse_record(const json& body, const SpecLimits& limits) {
   }
   const std::string format = one_of(body, r + "/format", {"samples", "at2"}, "samples");
   if (format == "at2") {
-    reject_unknown_keys(body, r, {"kind", "format", "text", "scale"});
+    reject_unknown_keys(body, r, {"kind", "format", "text", "scale", "conditioning"});
     ref.format = RecordFormat::kAt2;
     ref.at2_text = require<std::string>(body, r + "/text");
     try {
@@ -148,7 +149,7 @@ RecordReference parse_record(const json& body, const SpecLimits& limits) {
     check_record_step(r + "/text", "DT", ref.dt_s, limits);
     check_record_length(r + "/text", ref.accel_m_s2.size(), limits);
   } else {
-    reject_unknown_keys(body, r, {"kind", "format", "dt_s", "accel_m_s2", "scale"});
+    reject_unknown_keys(body, r, {"kind", "format", "dt_s", "accel_m_s2", "scale", "conditioning"});
     ref.format = RecordFormat::kSamples;
     ref.dt_s = positive(body, r + "/dt_s", "s");
     check_record_step(r + "/dt_s", r + "/dt_s", ref.dt_s, limits);
@@ -168,6 +169,7 @@ RecordReference parse_record(const json& body, const SpecLimits& limits) {
     fail(r + "/scale", r + "/scale = " + fmt_num(ref.scale) + " times the record's peak " +
                            fmt_num(peak) + " m/s^2 is not a finite number");
   }
+  ref.conditioning = parse_conditioning(body, r + "/conditioning", ref.dt_s, ref.duration_s());
   return ref;
 }
 
@@ -264,9 +266,102 @@ ControllerSpec parse_controller(const json& body, const SpecLimits& limits) {
   return out;
 }
 
-Acceptance parse_acceptance(const json& body) {
+std::pair<double, double> parse_band(const json& body, const std::string& p,
+                                     const SpecLimits& limits) {
+  const auto band = require<std::vector<double>>(body, p);
+  if (band.size() != 2) {
+    fail(p, p + ": expected [low, high] in Hz, got " + std::to_string(band.size()) + " numbers");
+  }
+  check_below_nyquist(p + "/0", band[0], limits);
+  check_below_nyquist(p + "/1", band[1], limits);
+  if (!(band[1] > band[0])) {
+    fail(p + "/1", p + " = [" + fmt_num(band[0]) + ", " + fmt_num(band[1]) +
+                       "] Hz: the high edge must be above the low edge");
+  }
+  return {band[0], band[1]};
+}
+
+jobs::ResponseSpectrumCriterion parse_rs_criterion(const json& body, const SpecLimits& limits) {
+  const std::string a = "/acceptance/response_spectrum";
+  expect_object(body, a);
+  reject_unknown_keys(
+      body, a, {"damping_ratio", "band_hz", "lower_tolerance", "upper_tolerance", "required"});
+  jobs::ResponseSpectrumCriterion c;
+  c.damping_ratio = value_or<double>(body, a + "/damping_ratio", 0.05);
+  if (!(c.damping_ratio > 0.0 && c.damping_ratio < 1.0)) {
+    fail(a + "/damping_ratio",
+         a + "/damping_ratio = " + fmt_num(c.damping_ratio) + " must be in (0, 1)");
+  }
+  if (!absent(body, a + "/band_hz")) {
+    std::tie(c.band_lo_hz, c.band_hi_hz) = parse_band(body, a + "/band_hz", limits);
+  }
+  c.lower_tolerance = value_or<double>(body, a + "/lower_tolerance", -0.10);
+  if (!(c.lower_tolerance > -1.0 && c.lower_tolerance <= 0.0)) {
+    fail(a + "/lower_tolerance",
+         a + "/lower_tolerance = " + fmt_num(c.lower_tolerance) + " must be in (-1, 0]");
+  }
+  c.upper_tolerance = value_or<double>(body, a + "/upper_tolerance", 0.30);
+  if (!(c.upper_tolerance >= 0.0 && c.upper_tolerance <= 10.0)) {
+    fail(a + "/upper_tolerance",
+         a + "/upper_tolerance = " + fmt_num(c.upper_tolerance) + " must be in [0, 10]");
+  }
+  const std::string rq = a + "/required";
+  if (const auto* v = find(body, rq); v && v->is_string()) {
+    (void)one_of(body, rq, {"reference"}, "reference");
+  } else if (v) {
+    expect_object(body, rq);
+    reject_unknown_keys(body, rq, {"freq_hz", "accel_m_s2"});
+    c.required_freq_hz = require<std::vector<double>>(body, rq + "/freq_hz");
+    c.required_accel_m_s2 = require<std::vector<double>>(body, rq + "/accel_m_s2");
+    if (c.required_freq_hz.size() < 2 ||
+        c.required_accel_m_s2.size() != c.required_freq_hz.size()) {
+      fail(rq + "/accel_m_s2", rq + ": freq_hz and accel_m_s2 need the same length, at least 2");
+    }
+    for (std::size_t i = 0; i < c.required_freq_hz.size(); ++i) {
+      const double f = c.required_freq_hz[i];
+      if (!(f > 0.0) || (i > 0 && !(f > c.required_freq_hz[i - 1]))) {
+        const std::string p = join_pointer(rq + "/freq_hz", i);
+        fail(p, p + " = " + fmt_num(f) + " Hz: frequencies must be > 0 and increasing");
+      }
+      if (!(c.required_accel_m_s2[i] > 0.0)) {
+        const std::string p = join_pointer(rq + "/accel_m_s2", i);
+        fail(p, p + " = " + fmt_num(c.required_accel_m_s2[i]) + " m/s^2 must be > 0");
+      }
+    }
+    if (c.required_freq_hz.front() > c.band_lo_hz || c.required_freq_hz.back() < c.band_hi_hz) {
+      fail(rq + "/freq_hz", rq + "/freq_hz spans " + fmt_num(c.required_freq_hz.front()) + ".." +
+                                fmt_num(c.required_freq_hz.back()) +
+                                " Hz; it must cover the band " + fmt_num(c.band_lo_hz) + ".." +
+                                fmt_num(c.band_hi_hz) + " Hz");
+    }
+  }
+  return c;
+}
+
+jobs::PsdCriterion parse_psd_criterion(const json& body, const SpecLimits& limits) {
+  const std::string a = "/acceptance/psd";
+  expect_object(body, a);
+  reject_unknown_keys(body, a, {"band_hz", "tolerance_db", "resolution_hz"});
+  jobs::PsdCriterion c;
+  std::tie(c.band_lo_hz, c.band_hi_hz) = parse_band(body, a + "/band_hz", limits);
+  c.tolerance_db = value_or<double>(body, a + "/tolerance_db", 3.0);
+  if (!(c.tolerance_db > 0.0 && c.tolerance_db <= 40.0)) {
+    fail(a + "/tolerance_db",
+         a + "/tolerance_db = " + fmt_num(c.tolerance_db) + " dB must be in (0, 40]");
+  }
+  c.resolution_hz = value_or<double>(body, a + "/resolution_hz", 0.5);
+  if (!(c.resolution_hz >= 0.01 && c.resolution_hz <= c.band_hi_hz - c.band_lo_hz)) {
+    fail(a + "/resolution_hz", a + "/resolution_hz = " + fmt_num(c.resolution_hz) +
+                                   " Hz must be in [0.01, band width " +
+                                   fmt_num(c.band_hi_hz - c.band_lo_hz) + "]");
+  }
+  return c;
+}
+
+Acceptance parse_acceptance(const json& body, const SpecLimits& limits) {
   const std::string a = "/acceptance";
-  reject_unknown_keys(body, a, {"accel_error_rms_m_s2", "abort_accel_error_rms_m_s2"});
+  reject_unknown_keys(
+      body, a, {"accel_error_rms_m_s2", "abort_accel_error_rms_m_s2", "response_spectrum", "psd"});
   Acceptance acc;
   for (auto [key, dst] :
        {std::pair{"accel_error_rms_m_s2", &acc.accel_error_rms_m_s2},
@@ -282,7 +377,29 @@ Acceptance parse_acceptance(const json& body) {
              " m/s^2 is below the acceptance threshold " + fmt_num(*acc.accel_error_rms_m_s2) +
              " m/s^2");
   }
+  if (!absent(body, a + "/response_spectrum"))
+    acc.response_spectrum = parse_rs_criterion(body, limits);
+  if (!absent(body, a + "/psd")) acc.psd = parse_psd_criterion(body, limits);
   return acc;
+}
+
+json to_json(const jobs::ResponseSpectrumCriterion& c) {
+  json j = {{"damping_ratio", c.damping_ratio},
+            {"band_hz", {c.band_lo_hz, c.band_hi_hz}},
+            {"lower_tolerance", c.lower_tolerance},
+            {"upper_tolerance", c.upper_tolerance}};
+  if (c.required_freq_hz.empty()) {
+    j["required"] = "reference";
+  } else {
+    j["required"] = {{"freq_hz", c.required_freq_hz}, {"accel_m_s2", c.required_accel_m_s2}};
+  }
+  return j;
+}
+
+json to_json(const jobs::PsdCriterion& c) {
+  return {{"band_hz", {c.band_lo_hz, c.band_hi_hz}},
+          {"tolerance_db", c.tolerance_db},
+          {"resolution_hz", c.resolution_hz}};
 }
 
 json vector_json(const std::vector<double>& v) { return json(v); }
@@ -372,7 +489,7 @@ SpecDocument parse_spec(const json& body, const SpecLimits& limits) {
   } else {
     spec.reference = parse_reference(body, limits);
   }
-  spec.acceptance = parse_acceptance(body);
+  spec.acceptance = parse_acceptance(body, limits);
   spec.level_db = value_or<double>(body, "/level_db", 0.0);
   if (spec.level_db < limits.min_level_db || spec.level_db > limits.max_level_db) {
     fail("/level_db", "/level_db = " + fmt_num(spec.level_db) + " dB is outside [" +
@@ -407,14 +524,15 @@ json to_json(const SpecDocument& spec) {
                     {"sweep", to_string(r.sweep)}};
           } else {
             if (r.format == RecordFormat::kAt2) {
-              return {
-                  {"kind", "record"}, {"format", "at2"}, {"text", r.at2_text}, {"scale", r.scale}};
+              return {{"kind", "record"},
+                      {"format", "at2"},
+                      {"text", r.at2_text},
+                      {"scale", r.scale},
+                      {"conditioning", to_json(r.conditioning)}};
             }
-            return {{"kind", "record"},
-                    {"format", "samples"},
-                    {"dt_s", r.dt_s},
-                    {"accel_m_s2", vector_json(r.accel_m_s2)},
-                    {"scale", r.scale}};
+            return {{"kind", "record"}, {"format", "samples"},
+                    {"dt_s", r.dt_s},   {"accel_m_s2", vector_json(r.accel_m_s2)},
+                    {"scale", r.scale}, {"conditioning", to_json(r.conditioning)}};
           }
         },
         *spec.reference);
@@ -446,6 +564,10 @@ json to_json(const SpecDocument& spec) {
   j["acceptance"] = {
       {"accel_error_rms_m_s2", opt(spec.acceptance.accel_error_rms_m_s2)},
       {"abort_accel_error_rms_m_s2", opt(spec.acceptance.abort_accel_error_rms_m_s2)}};
+  // The new criteria appear only when given, so older specs normalise as before.
+  if (spec.acceptance.response_spectrum)
+    j["acceptance"]["response_spectrum"] = to_json(*spec.acceptance.response_spectrum);
+  if (spec.acceptance.psd) j["acceptance"]["psd"] = to_json(*spec.acceptance.psd);
   j["level_db"] = spec.level_db;
   return j;
 }
@@ -552,13 +674,15 @@ void check_reference_physics(const SpecDocument& spec, const ReferenceSummary& s
 }
 
 json to_json(const ReferenceSummary& s) {
-  return {{"duration_s", s.duration_s},
-          {"dt_s", s.dt_s},
-          {"samples", s.samples},
-          {"peak_accel_m_s2", s.peak_accel_m_s2},
-          {"rms_accel_m_s2", s.rms_accel_m_s2},
-          {"peak_velocity_m_s", s.peak_velocity_m_s},
-          {"peak_displacement_m", s.peak_displacement_m}};
+  json j = {{"duration_s", s.duration_s},
+            {"dt_s", s.dt_s},
+            {"samples", s.samples},
+            {"peak_accel_m_s2", s.peak_accel_m_s2},
+            {"rms_accel_m_s2", s.rms_accel_m_s2},
+            {"peak_velocity_m_s", s.peak_velocity_m_s},
+            {"peak_displacement_m", s.peak_displacement_m}};
+  if (s.conditioning) j["conditioning"] = to_json(*s.conditioning);
+  return j;
 }
 
 }  // namespace shakelab::api

@@ -10,16 +10,20 @@
 
 #include <nlohmann/json.hpp>
 
+#include "api/conditioning.hpp"
 #include "engine/control/controller_config.hpp"
+#include "engine/jobs/acceptance.hpp"
 
 namespace shakelab::api {
 
 /// What the parser checks a spec against; the server fills it from the config.
 struct SpecLimits {
-  double dt_s = 1e-4;               ///< control period; the Nyquist frequency is 1 / (2 dt_s)
-  double max_duration_s = 600.0;    ///< longest reference or open-loop drive
-  double valve_limit_v = 10.0;      ///< |samples_v| of an open-loop drive must not exceed it
-  double stroke_limit_m = 0.14;     ///< check_reference_physics: peak |displacement|
+  double dt_s = 1e-4;             ///< control period; the Nyquist frequency is 1 / (2 dt_s)
+  double max_duration_s = 600.0;  ///< longest reference or open-loop drive
+  double valve_limit_v = 10.0;    ///< |samples_v| of an open-loop drive must not exceed it
+  double stroke_limit_m = 0.14;   ///< check_reference_physics: peak |displacement|
+  /// Record conditioning "highpass_hz": "auto" keeps the peaks below this share of the limits.
+  double conditioning_margin = 0.9;
   double velocity_limit_m_s = 1.2;  ///< check_reference_physics: peak |velocity|
   double min_level_db = -40.0;
   double max_level_db = 12.0;
@@ -82,6 +86,8 @@ struct RecordReference {
   double scale = 1.0;
   std::string at2_text;  ///< the original file text (format at2), kept so the spec round-trips
   std::string title;     ///< AT2 header line 2 (format at2)
+  /// How the record is made playable; the samples above stay as given, so it can be redone.
+  RecordConditioning conditioning;
   [[nodiscard]] double duration_s() const { return dt_s * static_cast<double>(accel_m_s2.size()); }
   bool operator==(const RecordReference&) const = default;
 };
@@ -100,10 +106,15 @@ struct ControllerSpec {
   OpenLoopDrive drive;               ///< open_loop only
 };
 
-/// RMS acceleration error thresholds; absent = not checked.
+/// Acceptance criteria; absent = not checked. A run passes only if it completed and every
+/// criterion present passes.
 struct Acceptance {
   std::optional<double> accel_error_rms_m_s2;        ///< run passes at or below this
   std::optional<double> abort_accel_error_rms_m_s2;  ///< sliding-window interlock trips above
+  /// TRS of the measured acceleration against the RRS (the reference's own when the
+  /// criterion's required shape is empty).
+  std::optional<jobs::ResponseSpectrumCriterion> response_spectrum;
+  std::optional<jobs::PsdCriterion> psd;  ///< Welch PSD, measured against the reference
   bool operator==(const Acceptance&) const = default;
 };
 
@@ -144,6 +155,7 @@ struct ReferenceSummary {
   double rms_accel_m_s2 = 0.0;
   double peak_velocity_m_s = 0.0;
   double peak_displacement_m = 0.0;
+  std::optional<ConditioningSummary> conditioning;  ///< records with conditioning only
 };
 
 /// Summary of sampled histories of the played reference (equal lengths; velocity and

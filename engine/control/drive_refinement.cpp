@@ -132,13 +132,27 @@ std::vector<double> refine_drive(std::span<const double> drive_n_s,
   const auto seg = static_cast<std::size_t>(std::llround(o.coherence_segment_s / dt_s));
   const auto gamma2 = coherence_on_grid(played_ref_m_s2, measured_m_s2, std::min(seg, n), nfft);
 
+  // The error's power per line, smoothed, for the Wiener weight (prefix sums: O(bins)).
+  std::vector<double> wiener(fft.bins(), 1.0);
+  if (o.noise_rms_m_s2 > 0.0) {
+    const double noise_line =
+        static_cast<double>(n) * o.noise_rms_m_s2 * o.noise_rms_m_s2 / (level * level);
+    const auto half = static_cast<std::size_t>(std::max(1.0, std::round(o.smoothing_hz / df)));
+    std::vector<double> prefix(e.size() + 1, 0.0);
+    for (std::size_t k = 0; k < e.size(); ++k) prefix[k + 1] = prefix[k] + std::norm(e[k]);
+    for (std::size_t k = 1; k < e.size(); ++k) {
+      const std::size_t lo = k > half ? k - half : 1, hi = std::min(e.size() - 1, k + half);
+      const double mean = (prefix[hi + 1] - prefix[lo]) / static_cast<double>(hi + 1 - lo);
+      wiener[k] = mean > 0.0 ? std::max(0.0, 1.0 - noise_line / mean) : 0.0;
+    }
+  }
   std::vector<std::complex<double>> corr(fft.bins(), 0.0);
   double wsum = 0.0;
   std::size_t lines = 0;
   for (std::size_t k = 1; k < corr.size(); ++k) {
     const double f = static_cast<double>(k) * df;
     if (f < o.band_lo_hz || f > o.band_hi_hz) continue;
-    const double w = gamma2[k] >= o.min_coherence ? gamma2[k] : 0.0;
+    const double w = (gamma2[k] >= o.min_coherence ? gamma2[k] : 0.0) * wiener[k];
     wsum += w;
     ++lines;
     corr[k] = o.relaxation * w * inv[k] * (1.0 + l[k]) * e[k];

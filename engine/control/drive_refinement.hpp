@@ -51,6 +51,13 @@ struct RefinementOptions {
   double band_hi_hz = 50.0;
   double coherence_segment_s = 4.0;  ///< Welch segment of the coherence weighting
   double min_coherence = 0.2;        ///< below this the line is not corrected at all
+  /// rms per sample of the measurement noise in (played - measured), e.g. the accelerometer's
+  /// noise floor; > 0 adds a Wiener weight max(0, 1 - N/<|E|^2>) per line, with N the noise's
+  /// expected power on a line (n sigma^2 / level^2) and <|E|^2> the error's power averaged over
+  /// +/- smoothing_hz. A pre-run at level g sees that noise 1/g larger against its error, and
+  /// correcting it would replay that run's noise, 1/g larger, at full level.
+  double noise_rms_m_s2 = 0.0;
+  double smoothing_hz = 0.5;
 };
 
 /// What one refinement step did, for the run's record.

@@ -53,7 +53,8 @@ double FlTvcController::update(const io::Measurements& m, double velocity_m_s,
   const double v_hat = velocity_m_s;
   const bool positive =
       options_.branch == BranchSource::kMeasuredSpool ? m.spool_m >= 0.0 : y_prev_m_ >= 0.0;
-  const FlTerms terms = fl_terms(params_, positive, m.x_m, v_hat, m.p1_pa, m.p2_pa);
+  const double v_fl = options_.fl_velocity_from_reference ? sp.v_ref_m_s : v_hat;
+  const FlTerms terms = fl_terms(params_, positive, m.x_m, v_fl, m.p1_pa, m.p2_pa);
   const double y_des = fl_spool_demand(params_, terms, sp.dp_des_n_s);  // Eq 19
   const double dy_des = bdf4_.update(y_des);                            // Eq 21
   const double u_tvc = options_.tvc_enabled ? tvc_voltage(options_.gains, sp.d_ref_m, sp.v_ref_m_s,

@@ -34,6 +34,13 @@ struct FlTvcOptions {
   /// instead of the lightly damped second-order pole of the paper variant (~57.6 Hz for
   /// gains 1/0.5/0.25).
   Variant variant = Variant::kPaper;
+  /// Velocity in Eq 19's F2 (the flow the piston's motion takes, -beta Aw^2 v (1/V1 + 1/V2)):
+  /// false = the estimate v_hat, true = the setpoint's reference velocity. F2 is large (the
+  /// hydraulic stiffness 2 beta Aw^2 / v0 = 1.2e8 N/m times v), so the estimate's sensor noise
+  /// (tens of um/s around the estimator's crossover) becomes a force-rate noise of thousands of
+  /// N/s that the TVC can only partly reject; the reference velocity is noise-free and, the
+  /// table tracking it to about 1 %, leaves a small repeatable error that pre-runs remove.
+  bool fl_velocity_from_reference = false;
 
   /// kFlTvc -> TVC on, kFl -> off; anything else throws std::invalid_argument.
   static FlTvcOptions from_config(const ControllerConfig& cfg, double dt_s);

@@ -6,6 +6,39 @@
 #include "engine/signal/stats.hpp"
 
 namespace shakelab::jobs {
+namespace {
+
+// Conditions a record (already scaled) at its own sample rate, then resamples it to the loop.
+void condition(const RecordReference& r, const std::vector<double>& scaled, double dt_s,
+               BuiltReference& out) {
+  const auto& c = *r.conditioning;
+  signal::ConditioningOptions o = c.options;
+  ConditioningReport rep;
+  const auto before = signal::motion_peaks(scaled, r.dt_s);
+  rep.original_peak_accel_m_s2 = signal::peak_abs(scaled);
+  rep.original_peak_velocity_m_s = before.velocity_m_s;
+  rep.original_peak_displacement_m = before.displacement_m;
+  if (c.auto_highpass) {
+    const auto ac = signal::choose_highpass(scaled, r.dt_s, o, c.envelope);
+    o.highpass_hz = ac.corner_hz;
+    rep.highpass_auto = true;
+    rep.highpass_fits = ac.feasible;
+  }
+  rep.highpass_hz = o.highpass_hz.value_or(0.0);
+  const auto conditioned = signal::condition_record(scaled, r.dt_s, o);
+  const auto cost = signal::conditioning_cost(scaled, conditioned, r.dt_s, 2.0 * rep.highpass_hz,
+                                              std::min(50.0, 0.45 / r.dt_s));
+  rep.rms_accel_change_rel = cost.rms_accel_change_rel;
+  rep.accel_difference_rms_rel = cost.accel_difference_rms_rel;
+  rep.spectrum_change_max_rel = cost.spectrum_change_max_rel;
+  rep.spectrum_change_at_hz = cost.spectrum_change_at_hz;
+  out.a_m_s2 = signal::resample_record(conditioned, r.dt_s, dt_s);
+  out.band.lo_hz = rep.highpass_hz > 0.0 ? 0.5 * rep.highpass_hz : 0.1;
+  out.rest_to_rest = true;
+  out.conditioning = rep;
+}
+
+}  // namespace
 
 IntegrationBand integration_band(double content_lo_hz, double content_hi_hz, double dt_s) {
   const double nyquist = 0.5 / dt_s;
@@ -30,8 +63,11 @@ BuiltReference build_reference(const ReferenceSpec& spec, double dt_s) {
         } else {
           std::vector<double> scaled = r.accel_m_s2;
           for (double& v : scaled) v *= r.scale;
-          out.a_m_s2 = signal::resample_record(scaled, r.dt_s, dt_s);
           out.band = {0.1, std::min(0.9 * nyquist, 0.5 / r.dt_s)};
+          if (r.conditioning)
+            condition(r, scaled, dt_s, out);
+          else
+            out.a_m_s2 = signal::resample_record(scaled, r.dt_s, dt_s);
         }
       },
       spec);
@@ -51,6 +87,16 @@ signal::ReferenceStats played_reference_stats(const BuiltReference& ref, double 
     signal::ReferenceStats s;
     s.peak_accel_m_s2 = signal::peak_abs(a);
     s.rms_accel_m_s2 = signal::rms(a);
+    return s;
+  }
+  if (ref.rest_to_rest) {
+    // A record at rest at both ends: its peaks are those of the exact integral from rest.
+    const auto m = signal::integrate_from_rest(a, dt_s);
+    signal::ReferenceStats s;
+    s.peak_accel_m_s2 = signal::peak_abs(a);
+    s.rms_accel_m_s2 = signal::rms(a);
+    s.peak_velocity_m_s = signal::peak_abs(m.velocity);
+    s.peak_displacement_m = signal::peak_abs(m.displacement);
     return s;
   }
   return signal::reference_stats(a, dt_s, ref.band.lo_hz, ref.band.hi_hz);

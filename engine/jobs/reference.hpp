@@ -3,9 +3,11 @@
 /// the control period, and the band of its drift-free integration into the TVC's displacement
 /// and velocity references. The one place that policy lives: the service (from a spec) and
 /// `shakelab reproduce` both build their references here. Off-line code (allocates, FFTs).
+#include <optional>
 #include <variant>
 #include <vector>
 
+#include "engine/signal/conditioning.hpp"
 #include "engine/signal/integration.hpp"
 #include "engine/signal/reference.hpp"
 
@@ -20,12 +22,38 @@ struct SweepReference {
   signal::SweepKind law = signal::SweepKind::kLogarithmic;
 };
 
+/// How a record is conditioned before it is played (signal/conditioning.hpp, issue 15).
+struct RecordConditioning {
+  /// Baseline, taper and, unless auto_highpass, the high-pass corner [Hz].
+  signal::ConditioningOptions options;
+  /// Choose the lowest corner that keeps the record inside `envelope` (signal::choose_highpass).
+  bool auto_highpass = false;
+  /// The table's envelope for the record as given, i.e. the limits divided by the level gain
+  /// it will be played at [m, m/s].
+  signal::TableEnvelope envelope;
+};
+
 /// A recorded acceleration history at its own sample period; the played record is
-/// scale * accel_m_s2 resampled to the control period.
+/// scale * accel_m_s2, conditioned when asked at its own rate, resampled to the control period.
 struct RecordReference {
   double dt_s = 0.01;
   std::vector<double> accel_m_s2;
   double scale = 1.0;
+  std::optional<RecordConditioning> conditioning;
+};
+
+/// What the conditioning did and cost, for the record as given (level NOT applied).
+struct ConditioningReport {
+  bool highpass_auto = false;
+  bool highpass_fits = true;  ///< auto: a corner inside the search range fits the envelope
+  double highpass_hz = 0.0;   ///< the corner used (0: none)
+  double rms_accel_change_rel = 0.0;
+  double accel_difference_rms_rel = 0.0;
+  double spectrum_change_max_rel = 0.0;  ///< 5 %-damped PSA, above twice the corner
+  double spectrum_change_at_hz = 0.0;
+  double original_peak_accel_m_s2 = 0.0;
+  double original_peak_velocity_m_s = 0.0;  ///< integral from rest of the record as given
+  double original_peak_displacement_m = 0.0;
 };
 
 /// What a reference is. The random spec's dt_s is replaced by the control period.
@@ -48,11 +76,17 @@ struct IntegrationBand {
 struct BuiltReference {
   std::vector<double> a_m_s2;  ///< at the control period, level NOT applied
   IntegrationBand band;
+  /// A conditioned record: it starts and ends at rest (acceleration, velocity, displacement),
+  /// so it is played without the loop's acceleration fades and d_ref, v_ref are its exact
+  /// integrals from rest.
+  bool rest_to_rest = false;
+  std::optional<ConditioningReport> conditioning;
 };
 
 /// Samples a reference at dt_s with its integration band: random and sweep by
 /// integration_band() over their content; a record from 0.1 Hz (a table cannot follow DC)
-/// up to the record's own Nyquist frequency (capped at 0.9 of ours). Throws
+/// up to the record's own Nyquist frequency (capped at 0.9 of ours); a conditioned record from
+/// half its high-pass corner, rest to rest. Throws
 /// std::invalid_argument on a reference the signal functions refuse.
 [[nodiscard]] BuiltReference build_reference(const ReferenceSpec& spec, double dt_s);
 
@@ -61,7 +95,8 @@ struct BuiltReference {
                                            double dt_s);
 
 /// Peaks of the reference as played (times level_scale) and of its band-limited velocity and
-/// displacement; with fewer than 16 samples the integrals are not computed (their peaks 0).
+/// displacement (a rest-to-rest reference: its exact integrals from rest); with fewer than 16
+/// samples the integrals are not computed (their peaks 0).
 [[nodiscard]] signal::ReferenceStats played_reference_stats(const BuiltReference& ref,
                                                             double level_scale, double dt_s);
 

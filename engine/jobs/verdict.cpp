@@ -1,6 +1,9 @@
 #include "engine/jobs/verdict.hpp"
 
+#include <algorithm>
 #include <cstdio>
+#include <span>
+#include <stdexcept>
 
 namespace shakelab::jobs {
 
@@ -51,9 +54,41 @@ Verdict run_verdict(const rt::Job& job, const RunMetrics& m, const Criteria& c, 
                         " m/s^2 is above the acceptance threshold " +
                         num(*c.accel_error_rms_m_s2) + " m/s^2");
   }
+  // The spectra compare the measured acceleration with the reference as played, over the
+  // tracking phase (the stop's samples are not the test).
+  const std::size_t n = std::min(job.samples_executed, job.recording.samples);
+  const std::span<const double> a(job.recording.a.data(), n), ref(job.recording.aref.data(), n);
+  if (c.response_spectrum) {
+    try {
+      v.response_spectrum = check_response_spectrum(a, ref, dt_s, *c.response_spectrum);
+      const auto& r = *v.response_spectrum;
+      if (!r.passed)
+        v.reasons.push_back("TRS/RRS " + num(r.ratio_min) + ".." + num(r.ratio_max) +
+                            " over " + num(c.response_spectrum->band_lo_hz) + "-" +
+                            num(c.response_spectrum->band_hi_hz) + " Hz is outside the band " +
+                            num(1.0 + c.response_spectrum->lower_tolerance) + ".." +
+                            num(1.0 + c.response_spectrum->upper_tolerance));
+    } catch (const std::invalid_argument& e) {
+      v.response_spectrum_error = e.what();
+      v.reasons.push_back(std::string("response spectrum not evaluated: ") + e.what());
+    }
+  }
+  if (c.psd) {
+    try {
+      v.psd = check_psd(a, ref, dt_s, *c.psd);
+      if (!v.psd->passed)
+        v.reasons.push_back("PSD " + num(v.psd->worst_db, 3) + " dB at " +
+                            num(v.psd->worst_freq_hz) + " Hz is beyond +/-" +
+                            num(c.psd->tolerance_db) + " dB");
+    } catch (const std::invalid_argument& e) {
+      v.psd_error = e.what();
+      v.reasons.push_back(std::string("PSD not evaluated: ") + e.what());
+    }
+  }
+  const bool any_criterion = c.accel_error_rms_m_s2 || c.response_spectrum || c.psd;
   if (!v.reasons.empty())
     v.passed = false;
-  else if (c.accel_error_rms_m_s2)
+  else if (any_criterion)
     v.passed = true;
   return v;
 }

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/jobs/acceptance.hpp"
 #include "engine/jobs/run_metrics.hpp"
 #include "engine/rt/job.hpp"
 
@@ -18,11 +19,22 @@ struct Verdict {
   /// none: completed, but the spec states no criterion (nothing to claim).
   std::optional<bool> passed;
   std::vector<std::string> reasons;  ///< why it did not pass (empty when it passed)
+  /// The criteria beyond RMS the spec names, as evaluated (engine/jobs/acceptance.hpp); a
+  /// criterion that could not be evaluated (a run too short for the PSD resolution) has no
+  /// result and its `*_error` says why (it then fails).
+  std::optional<ResponseSpectrumResult> response_spectrum;
+  std::optional<std::string> response_spectrum_error;
+  std::optional<PsdResult> psd;
+  std::optional<std::string> psd_error;
 };
 
 /// The criteria a run is judged against (the spec's acceptance block).
 struct Criteria {
   std::optional<double> accel_error_rms_m_s2;  ///< RMS error over the tracking phase at most
+  /// TRS of the measured acceleration against the RRS over the tracking phase (issue 15).
+  std::optional<ResponseSpectrumCriterion> response_spectrum;
+  /// Welch PSD of the measured acceleration against the reference's, per line (issue 15).
+  std::optional<PsdCriterion> psd;
 };
 
 /// Why a job the loop ended early was stopped, beyond its trip: an abort command is an
@@ -30,7 +42,8 @@ struct Criteria {
 enum class EndCause { kLoop, kShutdown };
 
 /// The verdict of a finished run job with metrics `m` (run_metrics(job)). `dt_s` converts
-/// sample indices to seconds. A job in any status other than completed fails.
+/// sample indices to seconds. A job in any status other than completed fails; the criteria
+/// beyond RMS are still evaluated over what it tracked (reported, never a pass).
 [[nodiscard]] Verdict run_verdict(const rt::Job& job, const RunMetrics& m, const Criteria& c,
                                   double dt_s, EndCause cause = EndCause::kLoop);
 

@@ -157,9 +157,11 @@ JobEnd JobWork::run(std::int64_t id, JobControl& control) {
   writer_.run_running(id);
 
   const double dt = cfg_.plant.dt_s;
-  jobs::RunInputs in = api::run_inputs(spec, dt);
-  in.fade_in_s = cfg_.controller.fade_in_s;
-  in.fade_out_s = cfg_.controller.fade_out_s;
+  jobs::RunInputs in = api::run_inputs(spec, dt, spec_limits(cfg_));
+  in.level_scale = api::level_gain(rec->level_db);  // the run's level (POST /runs level_db)
+  // A conditioned record already rests at both ends; fading its acceleration would break that.
+  in.fade_in_s = in.rest_to_rest ? 0.0 : cfg_.controller.fade_in_s;
+  in.fade_out_s = in.rest_to_rest ? 0.0 : cfg_.controller.fade_out_s;
   in.limits = interlock_limits(cfg_);
   in.limits.rms_abort_m_s2 = spec.acceptance.abort_accel_error_rms_m_s2.value_or(0.0);
   if (spec.controller.config.kind == control::ControllerKind::kOpenLoop)
@@ -188,7 +190,7 @@ JobEnd JobWork::run(std::int64_t id, JobControl& control) {
                            done.abort.trip.reason == rt::TripReason::kOperator &&
                            control.shutting_down();
   const auto verdict =
-      jobs::run_verdict(done, m, {spec.acceptance.accel_error_rms_m_s2}, dt,
+      jobs::run_verdict(done, m, api::criteria_of(spec), dt,
                         interrupted ? jobs::EndCause::kShutdown : jobs::EndCause::kLoop);
   api::add_outcome(metrics, m, verdict);
   if (done.status == rt::JobStatus::kAborted) log_stop("run", id, done, m, interrupted);

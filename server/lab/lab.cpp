@@ -92,7 +92,7 @@ json Lab::create_spec(const json& body, const http::Caller& who) {
         jobs::reference_memory(samples, api::run_shape(spec, 0).source_samples,
                                std::holds_alternative<api::RandomReference>(*spec.reference)),
         budget, "/reference", "building this reference");
-    summary = api::reference_summary(spec, cfg_.plant.dt_s);
+    summary = api::reference_summary(spec, cfg_.plant.dt_s, limits);
     api::check_reference_physics(spec, summary, limits);
   }
   // A spec no run could ever play under the budget is refused now, not at its first run.
@@ -150,7 +150,8 @@ json Lab::start_run(const json& body, const http::Caller& who) {
   const auto rq = api::parse_run_request(body);
   const auto srec = archive_.specs().get(rq.spec_id);  // 404 for an unknown spec
   if (!srec) throw api::not_found("spec " + std::to_string(rq.spec_id) + " does not exist");
-  const auto spec = api::parse_spec(json::parse(srec->document), spec_limits(cfg_));
+  const auto limits = spec_limits(cfg_);
+  auto spec = api::parse_spec(json::parse(srec->document), limits);
   api::check_memory_budget(
       jobs::run_memory(api::run_shape(spec, api::expected_reference_samples(spec, cfg_.plant.dt_s)),
                        cfg_.plant.dt_s, settle_cycles(cfg_)),
@@ -161,6 +162,15 @@ json Lab::start_run(const json& body, const http::Caller& who) {
                         " in realtime sessions: a fast-paced run needs simulated time (the "
                         "simulator, or an emulator in lockstep: start the server with --pace fast)");
   const bool needs_ident = spec.controller.config.kind != control::ControllerKind::kOpenLoop;
+  if (rq.level_db && spec.reference) {
+    // The run's own level: the reference (conditioned for the spec's level, as every run of
+    // the spec plays it) must still fit the table there (422 at /level_db).
+    const auto ref = api::built_reference(spec, cfg_.plant.dt_s, limits);
+    const auto summary = api::reference_summary(spec, ref, *rq.level_db, cfg_.plant.dt_s);
+    spec.level_db = *rq.level_db;
+    api::check_reference_physics(spec, summary, limits);
+  }
+  spec.level_db = rq.level_db.value_or(spec.level_db);
   auto slot = scheduler_.admit(rt::JobKind::kRun);
   std::optional<std::int64_t> ident_id = rq.identification_id;
   if (!ident_id && needs_ident) {
@@ -181,7 +191,7 @@ json Lab::start_run(const json& body, const http::Caller& who) {
   storage::NewRun nr;
   nr.spec_id = rq.spec_id;
   nr.identification_id = needs_ident ? ident_id : std::nullopt;
-  nr.level_db = spec.level_db;
+  nr.level_db = spec.level_db;  // the run's level (rq.level_db when given)
   nr.request = api::to_json(rq).dump();
   nr.created_at = now_rfc3339();
   nr.created_by = who.name;

@@ -40,7 +40,8 @@ TEST(RunRequest, InvalidFieldsAreNamed) {
       {R"({"spec_id": 1, "identification_id": -1})", "/identification_id"},
       {R"({"spec_id": 1, "pace": "slow"})", "/pace"},
       {R"({"spec_id": 1, "simulation": {"seed": "x"}})", "/simulation/seed"},
-      {R"({"spec_id": 1, "level_db": 3})", "/level_db"},
+      {R"({"spec_id": 1, "level_db": 13})", "/level_db"},  // a run's own level: [-40, 12]
+      {R"({"spec_id": 1, "level_db": "0"})", "/level_db"},
       {R"(null)", "/"},
   };
   for (const auto& c : cases) {

@@ -103,6 +103,7 @@ std::vector<double> band_rms(const std::vector<double>& e, double dt) {
 bool g_run_noise = true;
 bool g_rest = true;
 bool g_lf = true;
+bool g_vref = false;
 
 Outcome run(io::SimulatedPlant& plant, const jobs::RunInputs& in, const jobs::KnownPlant& known,
             const sysid::IdentificationResult& ident, std::uint64_t seed) {
@@ -190,10 +191,12 @@ int main(int argc, char** argv) {
       while (std::getline(ss, tok, ',')) levels.push_back(std::stod(tok));
     }
     if (!std::strcmp(argv[i], "--relaxation")) ro.relaxation = std::stod(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--noise-weight")) ro.noise_rms_m_s2 = std::stod(argv[i + 1]);
     if (!std::strcmp(argv[i], "--min-coherence")) ro.min_coherence = std::stod(argv[i + 1]);
     if (!std::strcmp(argv[i], "--ka")) gains.ka = std::stod(argv[i + 1]);
     if (!std::strcmp(argv[i], "--kv")) gains.kv = std::stod(argv[i + 1]);
     if (!std::strcmp(argv[i], "--kd")) gains.kd = std::stod(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--vref")) g_vref = std::stoi(argv[i + 1]) != 0;
     if (!std::strcmp(argv[i], "--lf")) g_lf = std::stoi(argv[i + 1]) != 0;
     if (!std::strcmp(argv[i], "--rest")) g_rest = std::stoi(argv[i + 1]) != 0;
     if (!std::strcmp(argv[i], "--run-noise")) g_run_noise = std::stoi(argv[i + 1]) != 0;
@@ -256,6 +259,7 @@ int main(int argc, char** argv) {
     in.band_lo_hz = 0.5 * ac.corner_hz;
     in.rest_to_rest = g_rest;
     in.low_frequency_model = g_lf;
+    in.fl_velocity_from_reference = g_vref;
     const auto model = g_lf ? control::extend_low_frequency(ident.response) : ident.response;
     in.band_hi_hz = std::min(0.45 / rdt, 0.45 / dt);
     in.controller.kind = control::ControllerKind::kFlTvc;

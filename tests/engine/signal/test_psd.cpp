@@ -53,7 +53,9 @@ TEST(WelchPsd, SinePowerSitsOnItsLineAndItsHannNeighbours) {
   EXPECT_NEAR(band, A * A / 2.0, 1e-9 * A * A);
   EXPECT_NEAR(p.density[k] / p.density[k + 1], 4.0, 1e-9);
   for (std::size_t j = 0; j < p.density.size(); ++j) {
-    if (j + 1 < k || j > k + 1) EXPECT_LT(p.density[j], 1e-20) << "line " << j;
+    if (j + 1 < k || j > k + 1) {
+      EXPECT_LT(p.density[j], 1e-20) << "line " << j;
+    }
   }
 }
 

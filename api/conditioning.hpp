@@ -1,0 +1,55 @@
+#pragma once
+/// @file Conditioning of a recorded reference (spec `reference.conditioning`, CONTRACT.md):
+/// typed value, strict parser and normalised JSON. What the options do is the engine's
+/// (engine/signal/conditioning.hpp). Not real-time code.
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace shakelab::api {
+
+enum class ConditioningMode { kNone, kAuto };
+enum class BaselineKind { kNone, kLinear, kQuadratic };
+
+/// `"conditioning": {"mode": "none"|"auto", "baseline": "none"|"linear"|"quadratic",
+/// "highpass_hz": number|"auto", "taper_s": number}`. mode none plays the record as given
+/// (today's behaviour); auto applies the baseline, the zero-phase high-pass (highpass_hz, or
+/// the lowest corner that keeps the record inside the table's envelope when "auto") and the
+/// rest-to-rest tapers.
+struct RecordConditioning {
+  ConditioningMode mode = ConditioningMode::kNone;
+  BaselineKind baseline = BaselineKind::kLinear;
+  std::optional<double> highpass_hz;  ///< nullopt = "auto"
+  double taper_s = 1.0;
+  bool operator==(const RecordConditioning&) const = default;
+};
+
+/// Parses body[pointer] (absent = defaults, mode none). `record_dt_s` and `duration_s` bound
+/// the corner (below the record's Nyquist frequency) and the tapers (at most half the
+/// record). Throws ApiError 422 naming the field.
+[[nodiscard]] RecordConditioning parse_conditioning(const nlohmann::json& body,
+                                                    const std::string& pointer, double record_dt_s,
+                                                    double duration_s);
+
+/// What the conditioning did and cost (reference_summary.conditioning).
+struct ConditioningSummary {
+  RecordConditioning requested;
+  bool highpass_auto = false;
+  bool highpass_fits = true;  ///< auto: a corner inside the search range fits the envelope
+  double highpass_hz = 0.0;   ///< the corner used (0: none)
+  double rms_accel_change_rel = 0.0;
+  double accel_difference_rms_rel = 0.0;
+  double spectrum_change_max_rel = 0.0;  ///< 5 %-damped PSA, above twice the corner
+  double spectrum_change_at_hz = 0.0;
+  double original_peak_accel_m_s2 = 0.0;
+  double original_peak_velocity_m_s = 0.0;  ///< integral from rest of the record as given
+  double original_peak_displacement_m = 0.0;
+};
+
+[[nodiscard]] nlohmann::json to_json(const RecordConditioning& c);
+[[nodiscard]] nlohmann::json to_json(const ConditioningSummary& s);
+[[nodiscard]] const char* to_string(ConditioningMode m);
+[[nodiscard]] const char* to_string(BaselineKind b);
+
+}  // namespace shakelab::api
