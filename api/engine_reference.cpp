@@ -16,8 +16,7 @@ signal::Baseline baseline_of(BaselineKind b) {
 }
 
 std::optional<jobs::RecordConditioning> conditioning_of(const RecordConditioning& c,
-                                                        const SpecLimits& limits,
-                                                        double level_db) {
+                                                        const SpecLimits& limits, double level_db) {
   if (c.mode != ConditioningMode::kAuto) return std::nullopt;
   jobs::RecordConditioning e;
   e.options.baseline = baseline_of(c.baseline);

@@ -354,15 +354,23 @@ json schemas() {
   s["Frf"]["description"] = "complex values as separate re/im arrays; units in `units`";
 
   // ---- runs (parse_run_request)
-  s["RunRequest"] =
-      object({{"spec_id", {{"type", "integer"}, {"minimum", 1}}},
-              {"identification_id",
-               {{"type", "integer"}, {"minimum", 1}, {"description", "default: the approved one"}}},
-              {"simulation", ref("Simulation")},
-              {"pace", str_enum({"fast", "realtime"}, "default: the server's pace")},
-              {"level_db",
-               num_range("level of this run, dB; default the spec's level_db", -40, false, 12)}},
-             {"spec_id"});
+  s["RunRequest"] = object(
+      {{"spec_id", {{"type", "integer"}, {"minimum", 1}}},
+       {"identification_id",
+        {{"type", "integer"}, {"minimum", 1}, {"description", "default: the approved one"}}},
+       {"simulation", ref("Simulation")},
+       {"pace", str_enum({"fast", "realtime"}, "default: the server's pace")},
+       {"level_db",
+        num_range("level of this run, dB; default the spec's level_db", -40, false, 12)},
+       {"pre_runs",
+        {{"type", "array"},
+         {"maxItems", 4},
+         {"items", object({{"level_db", num_range("dB, below the run's level", -40, false, 12)}},
+                          {"level_db"})},
+         {"description", "low-level runs that refine an FL drive first, in order"}}},
+       {"parent_run_id",
+        {{"type", "integer"}, {"readOnly", true}, {"description", "set on pre-runs"}}}},
+      {"spec_id"});
   s["RunRequest"]["example"] = {{"spec_id", 1}, {"simulation", {{"noise", false}, {"seed", 1}}}};
   s["BandError"] = object({{"band_hz", num_array("")}, {"rms_m_s2", num("")}}, {}, false);
   s["RunMetrics"] =
@@ -380,7 +388,23 @@ json schemas() {
                          {"description", "true only for a completed run meeting every criterion"}})},
               {"acceptance", ref("Verdict")},
               {"record", ref("RecordMetrics")},
-              {"stop", nullable(ref("StopMetrics"))}},
+              {"stop", nullable(ref("StopMetrics"))},
+              {"response_spectrum",
+               {{"type", "object"},
+                {"description",
+                 "TRS of the measured acceleration against the RRS: freq_hz, required, achieved, "
+                 "ratio_min, ratio_max, passed"}}},
+              {"psd",
+               {{"type", "object"},
+                {"description",
+                 "Welch PSDs per line: freq_hz, reference, measured, worst_db, "
+                 "worst_freq_hz, passed"}}},
+              {"pre_runs",
+               {{"type", "array"},
+                {"items", {{"type", "object"}}},
+                {"description", "run_id, level_db, status, accel_error_rms_m_s2, refinement"}}},
+              {"parent_run_id", {{"type", "integer"}}},
+              {"iterations", {{"type", "array"}, {"items", {{"type", "object"}}}}}},
              {"accel_error_rms_m_s2"}, false);
   s["Verdict"] = object({{"passed", nullable({{"type", "boolean"}})},
                          {"reasons", {{"type", "array"}, {"items", {{"type", "string"}}}}}},
@@ -438,7 +462,9 @@ json schemas() {
        {"signals_deleted_at",
         nullable({{"type", "string"},
                   {"format", "date-time"},
-                  {"description", "when retention deleted the signals (metrics remain)"}})}},
+                  {"description", "when retention deleted the signals (metrics remain)"}})},
+       {"parent_run_id",
+        nullable({{"type", "integer"}, {"description", "a pre-run's full-level run"}})}},
       {"id", "status", "spec_id"}, false);
   s["Signals"] =
       object({{"dt_s", num("control period x decimate")},
@@ -665,6 +691,21 @@ std::vector<Op> operations() {
               read_errs};
   get_spec.parameters = json::array({id_param()});
   ops.push_back(get_spec);
+  Op predict{"get",
+             "/api/v1/specs/{id}/prediction",
+             "feasibility prediction: peaks against limits with margins, tracking error",
+             "viewer",
+             nullptr,
+             false,
+             {{200, json_response("prediction", {{"type", "object"}})}},
+             {401, 403, 404, 409, 422, 500}};
+  predict.parameters =
+      json::array({id_param(),
+                   query_param("identification_id", {{"type", "integer"}, {"minimum", 1}},
+                               "default: the approved one"),
+                   query_param("level_db", {{"type", "number"}, {"minimum", -40}, {"maximum", 12}},
+                               "default: the spec's")});
+  ops.push_back(predict);
   Op del_spec{"delete",
               "/api/v1/specs/{id}",
               "delete a specification no run uses",

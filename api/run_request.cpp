@@ -19,7 +19,8 @@ Pace pace_from_string(const std::string& text) {
 
 RunRequest parse_run_request(const json& body) {
   if (!body.is_object()) throw validation("/", "the run request must be a JSON object");
-  reject_unknown_keys(body, "", {"spec_id", "identification_id", "simulation", "pace", "level_db"});
+  reject_unknown_keys(body, "",
+                      {"spec_id", "identification_id", "simulation", "pace", "level_db", "pre_runs"});
   RunRequest r;
   r.spec_id = require<std::int64_t>(body, "/spec_id");
   if (r.spec_id < 1) {
@@ -36,6 +37,26 @@ RunRequest parse_run_request(const json& body) {
     r.pace = pace_from_string(one_of(body, "/pace", {"fast", "realtime"}, "fast"));
   }
   r.level_db = optional<double>(body, "/level_db");
+  if (const auto* pr = find(body, "/pre_runs"); pr) {
+    if (!pr->is_array())
+      throw validation("/pre_runs", "/pre_runs must be an array of {\"level_db\": L}");
+    if (pr->size() > kMaxPreRuns) {
+      throw validation("/pre_runs", "/pre_runs has " + std::to_string(pr->size()) +
+                                        " entries, at most " + std::to_string(kMaxPreRuns));
+    }
+    for (std::size_t i = 0; i < pr->size(); ++i) {
+      const std::string p = join_pointer("/pre_runs", i);
+      expect_object(body, p);
+      reject_unknown_keys(body, p, {"level_db"});
+      const double l = require<double>(body, p + "/level_db");
+      if (!(l >= kMinRunLevelDb && l <= kMaxRunLevelDb)) {
+        throw validation(p + "/level_db", p + "/level_db = " + fmt_num(l) + " dB is outside [" +
+                                              fmt_num(kMinRunLevelDb) + ", " +
+                                              fmt_num(kMaxRunLevelDb) + "]");
+      }
+      r.pre_run_levels_db.push_back(l);
+    }
+  }
   if (r.level_db && !(*r.level_db >= kMinRunLevelDb && *r.level_db <= kMaxRunLevelDb)) {
     throw validation("/level_db", "/level_db = " + fmt_num(*r.level_db) + " dB is outside [" +
                                       fmt_num(kMinRunLevelDb) + ", " + fmt_num(kMaxRunLevelDb) +
@@ -49,7 +70,12 @@ json to_json(const RunRequest& r) {
           {"identification_id", r.identification_id ? json(*r.identification_id) : json()},
           {"simulation", r.simulation ? to_json(*r.simulation) : json()},
           {"pace", r.pace ? json(to_string(*r.pace)) : json()},
-          {"level_db", r.level_db ? json(*r.level_db) : json()}};
+          {"level_db", r.level_db ? json(*r.level_db) : json()},
+          {"pre_runs", [&] {
+             json a = json::array();
+             for (double l : r.pre_run_levels_db) a.push_back({{"level_db", l}});
+             return a;
+           }()}};
 }
 
 }  // namespace shakelab::api

@@ -2,6 +2,7 @@
 /// @file Body of POST /api/v1/runs (CONTRACT.md). Not real-time code.
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -18,7 +19,12 @@ struct RunRequest {
   std::optional<Pace> pace;                       ///< absent = the server's configured pace
   /// Level of this run, dB (absent = the spec's level_db), in [kMinRunLevelDb, kMaxRunLevelDb].
   std::optional<double> level_db;
+  /// Levels (dB) of the low-level pre-runs that refine an FL drive before this run, in order
+  /// (`"pre_runs": [{"level_db": -12}, {"level_db": -6}]`), at most kMaxPreRuns.
+  std::vector<double> pre_run_levels_db;
 };
+
+inline constexpr std::size_t kMaxPreRuns = 4;
 
 inline constexpr double kMinRunLevelDb = -40.0;
 inline constexpr double kMaxRunLevelDb = 12.0;

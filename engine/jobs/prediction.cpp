@@ -26,7 +26,9 @@ struct Unit {
 struct Worst {
   double peak = 0.0, ratio = 0.0, limit = 0.0, at = 0.0;
   void offer(double value, double lim, double t) {
-    const double r = lim > 0.0 ? std::fabs(value) / lim : std::numeric_limits<double>::infinity();
+    // No capacity left (a chamber at supply or return pressure): a finite, very large ratio,
+    // so the margin stays a number in JSON.
+    const double r = lim > 0.0 ? std::min(std::fabs(value) / lim, 1e6) : (value != 0.0 ? 1e6 : 0.0);
     if (r > ratio) {
       ratio = r;
       at = t;

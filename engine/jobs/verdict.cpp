@@ -93,6 +93,11 @@ Verdict run_verdict(const rt::Job& job, const RunMetrics& m, const Criteria& c, 
   return v;
 }
 
-Verdict failed_verdict(const std::string& why) { return {false, {"failed: " + why}}; }
+Verdict failed_verdict(const std::string& why) {
+  Verdict v;
+  v.passed = false;
+  v.reasons = {"failed: " + why};
+  return v;
+}
 
 }  // namespace shakelab::jobs

@@ -85,6 +85,16 @@ void register_routes(Router& r, lab::Lab& lab, RequestMetrics& metrics, std::siz
         {"limit", "offset", "table"});
   r.add("GET", "/api/v1/specs/{id}", Role::kViewer,
         [&lab](RequestContext& c) { return ok(c, lab.views().spec(id_of(c, "spec"))); });
+  r.add("GET", "/api/v1/specs/{id}/prediction", Role::kViewer,
+        [&lab](RequestContext& c) {
+          // level_db is signed, which Query::number does not take: the values go to the
+          // prediction's own strict parser (whole string, finite, in range).
+          return ok(
+              c, lab.prediction(id_of(c, "spec"), api::parse_prediction_query(
+                                                      c.query.get("identification_id").value_or(""),
+                                                      c.query.get("level_db").value_or(""))));
+        },
+        {"identification_id", "level_db"});
   r.add("DELETE", "/api/v1/specs/{id}", Role::kOperator, [&lab](RequestContext& c) {
     lab.delete_spec(id_of(c, "spec"));
     Response res{status::no_content, c.req.version()};

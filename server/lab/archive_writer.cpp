@@ -93,4 +93,22 @@ void ArchiveWriter::run_failed(std::int64_t id, const std::string& why, bool int
   archive_.runs().finish(id, rr, {});
 }
 
+void ArchiveWriter::run_unplayed(std::int64_t id, Unplayed end, const std::string& why,
+                                 const nlohmann::json& metrics) {
+  storage::RunResult rr;
+  rr.status = end == Unplayed::kInterrupted ? storage::RunStatus::kInterrupted
+              : end == Unplayed::kAborted   ? storage::RunStatus::kAborted
+                                            : storage::RunStatus::kFailed;
+  rr.finished_at = now_rfc3339();
+  rr.error = why;
+  if (end == Unplayed::kInterrupted) rr.abort_reason = "shutdown";
+  if (end == Unplayed::kAborted) {
+    rr.abort_reason = rt::to_string(rt::TripReason::kOperator);
+    rr.abort_detail = "aborted during a pre-run";
+    rr.abort_time_s = 0.0;
+  }
+  rr.metrics = metrics.dump();
+  archive_.runs().finish(id, rr, {});
+}
+
 }  // namespace shakelab::server::lab

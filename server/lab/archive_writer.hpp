@@ -38,6 +38,13 @@ class ArchiveWriter {
                                   bool interrupted = false);
   /// `interrupted`: archived interrupted (the server's shutdown), not failed.
   void run_failed(std::int64_t id, const std::string& why, bool interrupted = false);
+  /// How a run that was never played ends.
+  enum class Unplayed { kFailed, kAborted, kInterrupted };
+  /// A run that was never played because a pre-run before it did not complete: failed, aborted
+  /// (an operator abort) or interrupted (the server's shutdown), with `why` and the metrics
+  /// gathered so far; no signals.
+  void run_unplayed(std::int64_t id, Unplayed end, const std::string& why,
+                    const nlohmann::json& metrics);
 
  private:
   storage::Archive& archive_;

@@ -15,12 +15,11 @@
 #include "engine/jobs/reference.hpp"
 #include "engine/jobs/verdict.hpp"
 #include "server/lab/link_views.hpp"
+#include "server/lab/pre_runs.hpp"
 #include "server/lab/settings.hpp"
 
 namespace shakelab::server::lab {
 using nlohmann::json;
-
-namespace {
 
 std::optional<Fault> fault_of(rt::JobStatus status, const rt::AbortInfo& abort,
                               const io::LinkMonitor* link) {
@@ -29,6 +28,8 @@ std::optional<Fault> fault_of(rt::JobStatus status, const rt::AbortInfo& abort,
   return Fault{rt::to_string(abort.trip.reason), trip_text(abort.trip, link),
                storage::now_rfc3339()};
 }
+
+namespace {
 
 api::RunMetricsView to_view(const jobs::RunMetrics& m) {
   api::RunMetricsView v;
@@ -63,6 +64,23 @@ void log_stop(const char* kind, std::int64_t id, const rt::Job& job, const jobs:
 
 }  // namespace
 
+bool interrupted_by_shutdown(const rt::Job& done, const JobControl& control) {
+  return done.status == rt::JobStatus::kAborted &&
+         done.abort.trip.reason == rt::TripReason::kOperator && control.shutting_down();
+}
+
+json judged_metrics(const char* kind, std::int64_t id, const api::SpecDocument& spec,
+                    const rt::Job& done, const jobs::RunMetrics& m, double dt_s,
+                    bool interrupted) {
+  json metrics = api::to_json(to_view(m));
+  const auto verdict =
+      jobs::run_verdict(done, m, api::criteria_of(spec), dt_s,
+                        interrupted ? jobs::EndCause::kShutdown : jobs::EndCause::kLoop);
+  api::add_outcome(metrics, m, verdict);
+  if (done.status == rt::JobStatus::kAborted) log_stop(kind, id, done, m, interrupted);
+  return metrics;
+}
+
 JobEnd JobWork::operator()(const JobTicket& t, JobControl& control) {
   return t.kind == rt::JobKind::kIdentification ? identification(t.id, control)
                                                 : run(t.id, control);
@@ -76,12 +94,13 @@ void JobWork::fail(const JobTicket& t, const std::string& why) {
 }
 
 jobs::PassHooks JobWork::hooks(JobControl& control, io::NoiseSettings noise,
-                               std::optional<rt::Pacing> pacing) const {
+                               std::optional<rt::Pacing> pacing, int first_pass, int total) const {
   jobs::PassHooks h;
-  h.prepare = [this, &control, noise, pacing](rt::Job& job, int index, int count) {
+  h.prepare = [this, &control, noise, pacing, first_pass, total](rt::Job& job, int index,
+                                                                 int count) {
     job.on_start = jobs::start_from_rest(simulation_, noise);
     if (pacing) job.pacing = pacing;
-    control.begin_pass(index, count);
+    control.begin_pass(first_pass + index, total > 0 ? total : count);
   };
   h.stop_requested = [&control] { return control.abort_requested(); };
   h.finished = [](const rt::Job& job, int) {
@@ -145,13 +164,17 @@ JobEnd JobWork::run(std::int64_t id, JobControl& control) {
   const auto rq = api::parse_run_request(json::parse(rec->request));
   std::shared_ptr<const sysid::IdentificationResult> ident;
   if (rec->identification_id) ident = identifications_.get(*rec->identification_id);
+  const auto pre = pre_runs_of(archive_, *rec);
   if (control.abort_requested()) {
     control.finishing(std::nullopt);
     if (control.shutting_down()) {
-      writer_.run_failed(id, "the server shut down before the run started", true);
+      const std::string why = "the server shut down before the run started";
+      writer_.run_failed(id, why, true);
+      for (const auto& p : pre) writer_.run_failed(p.id, why, true);
       return {"interrupted", std::nullopt};
     }
     writer_.run_aborted_before_start(id);
+    for (const auto& p : pre) writer_.run_aborted_before_start(p.id);
     return {"aborted", std::nullopt};
   }
   writer_.run_running(id);
@@ -171,12 +194,22 @@ JobEnd JobWork::run(std::int64_t id, JobControl& control) {
     pacing = *rq.pace == api::Pace::kRealtime ? rt::Pacing::kRealtime : rt::Pacing::kFast;
   const io::NoiseSettings noise{rq.simulation && rq.simulation->noise,
                                 rq.simulation ? rq.simulation->seed : 1};
-  const auto plan = jobs::plan_run(std::move(in), static_cast<std::uint64_t>(id));
-  auto outcome = jobs::execute_run(plan, jobs::KnownPlant::from(cfg_.plant), ident.get(),
-                                   control.executor(), hooks(control, noise, pacing));
+  auto plan = jobs::plan_run(std::move(in), static_cast<std::uint64_t>(id));
+  const int first_pass = static_cast<int>(pre.size());
+  const int passes = first_pass + plan.passes;
+  json pre_log = json::array();
+  if (!pre.empty() && ident) {  // pre-runs are admitted for FL specs only, which have one
+    const PreRunContext c{id, spec, *ident, pre, noise, pacing, passes};
+    if (auto end = pre_runs(c, plan.inputs, control, pre_log)) return *end;
+  }
+  auto outcome =
+      jobs::execute_run(plan, jobs::KnownPlant::from(cfg_.plant), ident.get(), control.executor(),
+                        hooks(control, noise, pacing, first_pass, passes));
   rt::Job& done = *outcome.last;
   const auto& m = outcome.passes.back().metrics;
-  json metrics = api::to_json(to_view(m));
+  // An abort command the server sent while shutting down is an interruption, not an operator's.
+  const bool interrupted = interrupted_by_shutdown(done, control);
+  json metrics = judged_metrics("run", id, spec, done, m, dt, interrupted);
   if (plan.passes > 1) {
     json log = json::array();
     for (const auto& p : outcome.passes)
@@ -185,15 +218,7 @@ JobEnd JobWork::run(std::int64_t id, JobControl& control) {
                      {"status", rt::to_string(p.status)}});
     metrics["iterations"] = std::move(log);
   }
-  // An abort command the server sent while shutting down is an interruption, not an operator's.
-  const bool interrupted = done.status == rt::JobStatus::kAborted &&
-                           done.abort.trip.reason == rt::TripReason::kOperator &&
-                           control.shutting_down();
-  const auto verdict =
-      jobs::run_verdict(done, m, api::criteria_of(spec), dt,
-                        interrupted ? jobs::EndCause::kShutdown : jobs::EndCause::kLoop);
-  api::add_outcome(metrics, m, verdict);
-  if (done.status == rt::JobStatus::kAborted) log_stop("run", id, done, m, interrupted);
+  if (!pre_log.empty()) metrics["pre_runs"] = std::move(pre_log);
   const auto fault = fault_of(done.status, done.abort, link_);
   control.finishing(fault);
   const auto status = writer_.run_finished(id, done, metrics, dt, interrupted);

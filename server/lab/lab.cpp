@@ -8,6 +8,7 @@
 #include "api/run_request.hpp"
 #include "engine/jobs/job_memory.hpp"
 #include "server/lab/link_views.hpp"
+#include "server/lab/pre_runs.hpp"
 #include "server/lab/settings.hpp"
 #include "server/telemetry/hub.hpp"
 #include "storage/errors.hpp"
@@ -48,6 +49,7 @@ Lab::Lab(const Config& cfg, storage::Archive& archive, telemetry::Hub& hub, Tabl
           [this] { pump_.request_state(); }),
       views_({archive, scheduler_, table.loop, identifications_, plant_kind(), cfg_.server.pace,
               cfg_.plant.dt_s, table.link}),
+      predictor_(cfg_, archive, identifications_),
       pump_(
           table.loop, hub, [this] { return views_.current_job(); }, [this] { broadcast_state(); },
           [link = table.link](const rt::Trip& t) { return trip_text(t, link); }) {}
@@ -171,6 +173,8 @@ json Lab::start_run(const json& body, const http::Caller& who) {
     api::check_reference_physics(spec, summary, limits);
   }
   spec.level_db = rq.level_db.value_or(spec.level_db);
+  predictor_.refuse_infeasible(spec, rq.identification_id);  // 422 naming the quantity
+  check_pre_runs(spec, rq);
   auto slot = scheduler_.admit(rt::JobKind::kRun);
   std::optional<std::int64_t> ident_id = rq.identification_id;
   if (!ident_id && needs_ident) {
@@ -196,6 +200,7 @@ json Lab::start_run(const json& body, const http::Caller& who) {
   nr.created_at = now_rfc3339();
   nr.created_by = who.name;
   const auto id = archive_.runs().insert(nr);
+  insert_pre_runs(archive_, nr, rq, id);
   slot.commit(id);
   return views_.run(id);
 }

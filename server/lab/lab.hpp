@@ -18,6 +18,7 @@
 #include "server/lab/identification_cache.hpp"
 #include "server/lab/job_scheduler.hpp"
 #include "server/lab/job_work.hpp"
+#include "server/lab/prediction.hpp"
 #include "server/lab/views.hpp"
 #include "server/telemetry/pump.hpp"
 #include "storage/archive.hpp"
@@ -59,7 +60,12 @@ class Lab {
   nlohmann::json reset_table();
 
   [[nodiscard]] const Views& views() const { return views_; }
-  /// "simulated" | "udp", as configured.
+  /// GET /api/v1/specs/{id}/prediction (Predictor::json).
+  [[nodiscard]] nlohmann::json prediction(std::int64_t spec_id,
+                                          const api::PredictionQuery& q) const {
+    return predictor_.json(spec_id, q);
+  }
+    /// "simulated" | "udp", as configured.
   [[nodiscard]] const char* plant_kind() const { return plant_kind_; }
   /// The telemetry state message of the table now.
   [[nodiscard]] std::string state_message() const;
@@ -80,6 +86,7 @@ class Lab {
   JobWork work_;
   JobScheduler scheduler_;
   Views views_;
+  Predictor predictor_;
   telemetry::Pump pump_;
 };
 

@@ -64,6 +64,7 @@ json run_json(const storage::RunRecord& rec) {
       rec.status != storage::RunStatus::kQueued && rec.status != storage::RunStatus::kRunning;
   v.progress = finished ? 1.0 : 0.0;
   json j = api::to_json(v);
+  j["parent_run_id"] = v.request.value("parent_run_id", json());  // a pre-run's full-level run
   if (rec.metrics) j["metrics"] = json::parse(*rec.metrics);
   // A run that did not complete never passes, whatever an older record says (issue 12).
   if (finished && rec.status != storage::RunStatus::kCompleted && j["metrics"].is_object())

@@ -41,6 +41,7 @@ TEST(OpenApi, EveryContractRouteIsDocumentedWithResponses) {
       {"POST", "/api/v1/specs"},
       {"GET", "/api/v1/specs"},
       {"GET", "/api/v1/specs/{id}"},
+      {"GET", "/api/v1/specs/{id}/prediction"},
       {"DELETE", "/api/v1/specs/{id}"},
       {"POST", "/api/v1/identifications"},
       {"GET", "/api/v1/identifications"},

@@ -1,6 +1,7 @@
 """Issue 15 over HTTP: the two real PEER records play at full scale after `auto` conditioning,
 the conditioning reports what it did and cost, and a run can take its own level."""
 
+import math
 from pathlib import Path
 
 import pytest
@@ -59,3 +60,68 @@ def test_run_level_beyond_the_table_is_refused_naming_the_level(lab):
     assert_problem(r, 422, "validation", "/level_db")
     r = lab.post("/api/v1/runs", {"spec_id": spec["id"], "level_db": 13}, role="operator")
     assert_problem(r, 422, "validation", "/level_db")
+
+
+def test_prediction_of_a_playable_record(lab):
+    spec = lab.create_spec(record_spec("elcentro-1940-ns.at2", {"mode": "auto"}))
+    r = lab.get(f"/api/v1/specs/{spec['id']}/prediction", role="viewer")
+    assert r.status_code == 200, r.text
+    p = r.json()
+    assert p["feasible"] is True, p
+    for name in ("displacement", "velocity", "flow", "force", "valve_command", "pressure_high",
+                 "pressure_low"):
+        q = p["quantities"][name]
+        assert q["limit"] != 0 and 0 < q["margin"] <= 1, (name, q)
+    assert p["quantities"]["displacement"]["peak"] == pytest.approx(
+        spec["reference_summary"]["peak_displacement_m"], rel=1e-6)
+    assert p["max_feasible_level_db"] > 0
+    assert 0 < p["tracking_error"]["rel"] < 0.2
+    lower = lab.get(f"/api/v1/specs/{spec['id']}/prediction?level_db=-6").json()
+    assert lower["quantities"]["displacement"]["peak"] == pytest.approx(
+        p["quantities"]["displacement"]["peak"] * 10 ** (-6 / 20), rel=1e-6)
+    assert_problem(lab.get(f"/api/v1/specs/{spec['id']}/prediction?level_db=abc"), 422,
+                   "validation", "query.level_db")
+    assert_problem(lab.get(f"/api/v1/specs/{spec['id']}/prediction?identification_id=0"), 422,
+                   "validation", "query.identification_id")
+    assert lab.get("/api/v1/specs/999999/prediction").status_code == 404
+
+
+def test_prediction_refuses_what_the_table_cannot_do_and_names_why(lab):
+    # 30 Hz at 100 m/s^2: inside the stroke (2.8 mm) and velocity (0.53 m/s) limits, but the
+    # force (5080 kg x 100 m/s^2 = 508 kN) is three times supply pressure x area (165 kN).
+    dt, n = 0.001, 4000
+    a = [100.0 * math.sin(2 * math.pi * 30 * i * dt) for i in range(n + 1)]
+    spec = lab.create_spec({"name": "too strong",
+                            "reference": {"kind": "record", "dt_s": dt, "accel_m_s2": a,
+                                          "conditioning": {"mode": "auto", "highpass_hz": 1.0}},
+                            "controller": {"kind": "fl_tvc"}})
+    p = lab.get(f"/api/v1/specs/{spec['id']}/prediction").json()
+    assert p["feasible"] is False, p
+    assert p["limiting"] in ("force", "valve_command", "flow"), p
+    assert p["quantities"][p["limiting"]]["margin"] < 0
+    assert p["max_feasible_level_db"] < -3
+    r = lab.post("/api/v1/runs", {"spec_id": spec["id"]}, role="operator")
+    prob = assert_problem(r, 422, "validation", "/level_db")
+    assert p["limiting"] in prob["detail"] and "largest feasible level" in prob["detail"]
+    assert lab.get("/api/v1/table").json()["state"] == "idle"
+
+
+def test_pre_runs_are_archived_runs_that_refine_the_full_level_one(lab):
+    spec = lab.create_spec(record_spec("elcentro-1940-ns.at2", {"mode": "auto"}))
+    bad = lab.post("/api/v1/runs", {"spec_id": spec["id"], "pre_runs": [{"level_db": 0}]},
+                   role="operator")
+    assert_problem(bad, 422, "validation", "/pre_runs/0/level_db")
+    run = lab.run(spec["id"], pre_runs=[{"level_db": -12}, {"level_db": -6}])
+    assert run["status"] == "completed", run
+    pre = run["metrics"]["pre_runs"]
+    assert [p["level_db"] for p in pre] == [-12, -6]
+    for p in pre:
+        child = lab.get(f"/api/v1/runs/{p['run_id']}").json()
+        assert child["parent_run_id"] == run["id"] and child["status"] == "completed"
+        assert child["level_db"] == p["level_db"]
+        assert p["refinement"]["correction_rms_n_s"] > 0
+    assert run["parent_run_id"] is None
+    # One run at full level: the pre-runs played the reference 12 and 6 dB down.
+    child = lab.get(f"/api/v1/runs/{pre[0]['run_id']}").json()
+    assert child["metrics"]["reference_peak_accel_m_s2"] == pytest.approx(
+        run["metrics"]["reference_peak_accel_m_s2"] * 10 ** (-12 / 20), rel=1e-6)

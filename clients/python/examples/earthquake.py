@@ -1,23 +1,24 @@
 #!/usr/bin/python3
-"""Earthquake record test: upload a PEER NGA .AT2 record, scale it, run it, report.
+"""Seismic qualification run: real ground motions at full scale, signed off on their response spectra.
 
-    clients/python/examples/earthquake.py --at2 tests/data/elcentro-1940-ns.at2 --scale 0.5
-    clients/python/examples/earthquake.py --synthetic --pga-g 0.1      # a small record made here
+    clients/python/examples/earthquake.py                    # El Centro 1940 NS and Rinaldi 228
+    clients/python/examples/earthquake.py --at2 my.at2 --noise
+    clients/python/examples/earthquake.py --synthetic --pga-g 0.5
 
-The record goes to the server as AT2 text (``reference: {"kind": "record", "format": "at2",
-"text": ..., "scale": s}``); the server converts g to m/s², multiplies by ``scale`` and checks the
-stroke by band-limited integration. ``--target-pga`` chooses the scale from the record's own peak.
-With ``--auto-scale`` a record the server refuses as beyond the table (422) is retried at 90 % of
-the largest scale the server's answer names (or half the scale), up to four times. Uses the approved identification (or makes and approves one, like
-campaign.py). Exit status: 0 run completed and passed; 3 completed but failed acceptance, or did
-not complete; 1 an error.
+Each record goes to the server as PEER .AT2 text with ``"conditioning": {"mode": "auto"}``: the
+server removes its baseline, high-passes it at the lowest corner that keeps it inside the table
+(zero phase) and brings it to rest at both ends, and reports what that cost. The spec accepts on
+the 5 %-damped response spectrum over 1-33 Hz within -10 %/+30 % of the record's own. Before the
+run the script asks for the feasibility prediction (valve flow, force, command, pressures); the
+run itself has two low-level pre-runs (-12 and -6 dB) that refine the drive, then one full-level
+run. Uses the approved identification (or makes and approves one). Exit status: 0 all passed;
+3 a run failed its acceptance or did not complete; 1 an error.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
-import re
 import sys
 from pathlib import Path
 
@@ -28,48 +29,42 @@ from shakelab import at2, report  # noqa: E402
 from shakelab.cli import ProgressBar  # noqa: E402
 from shakelab.helpers import ensure_identification, find_or_create_spec, wait_table_idle  # noqa: E402
 
+DATA = Path(__file__).resolve().parents[3] / "tests" / "data"
+# Gains for seismic records (README, Seismic tests): with the drive refined by pre-runs the TVC
+# need not be stiff at high frequency, where it would pass the accelerometer's noise on.
+SEISMIC_GAINS = {"kd": 2.0, "kv": 1.0, "ka": 0.05}
+
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--url", default=os.environ.get("SHAKELAB_URL", "http://127.0.0.1:8080"))
     ap.add_argument("--token", default=None)
     ap.add_argument("--data-dir", default=None, help="server data dir holding engineer.token")
-    src = ap.add_mutually_exclusive_group()
-    src.add_argument("--at2", help="PEER .AT2 file (e.g. /work/shared/data/elcentro-1940-ns.at2)")
-    src.add_argument("--synthetic", action="store_true", help="make a small synthetic record (default)")
-    ap.add_argument("--duration", type=float, default=8.0, help="synthetic record length, s")
-    ap.add_argument("--pga-g", type=float, default=0.1, help="synthetic record peak, g")
+    ap.add_argument("--at2", action="append", help="PEER .AT2 file (repeatable; default both records in tests/data)")
+    ap.add_argument("--synthetic", action="store_true", help="a synthetic record made here instead")
+    ap.add_argument("--duration", type=float, default=20.0, help="synthetic record length, s")
+    ap.add_argument("--pga-g", type=float, default=0.5, help="synthetic record peak, g")
     ap.add_argument("--seed", type=int, default=1, help="synthetic record / plant noise seed")
-    sc = ap.add_mutually_exclusive_group()
-    sc.add_argument("--scale", type=float, help="scale factor applied to the record")
-    sc.add_argument("--target-pga", type=float, help="scale the record to this peak, m/s²")
-    ap.add_argument("--auto-scale", action="store_true", help="halve the scale when the server refuses it (422)")
-    ap.add_argument("--accept", type=float, default=0.5, help="acceptance RMS error, m/s² (default %(default)s)")
-    ap.add_argument("--abort", type=float, default=3.0, help="abort RMS error, m/s² (default %(default)s)")
-    ap.add_argument("--gains", type=float, nargs=3, default=[3, 2, 1], metavar=("KD", "KV", "KA"),
-                    help="TVC gains (default %(default)s)")
+    ap.add_argument("--pre-runs", type=float, nargs="*", default=[-12.0, -6.0], help="pre-run levels, dB")
     ap.add_argument("--noise", action="store_true", help="simulated plant: sensor noise on")
     ap.add_argument("--blocks", type=int, help="identification blocks if one must be made")
     ap.add_argument("--block-duration", type=float, help="identification block length, s")
-    ap.add_argument("--out", default="reports/earthquake", help="report directory")
+    ap.add_argument("--out", default="reports/earthquake", help="report directory (PNG plots per run)")
     ap.add_argument("--timeout", type=float, default=3600)
     ap.add_argument("-q", "--quiet", action="store_true")
     a = ap.parse_args(argv)
 
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
-    if a.at2:
-        text = Path(a.at2).read_text()
-        label = Path(a.at2).stem
-    else:
+    records = []
+    if a.synthetic:
         acc = at2.synthetic(a.duration, 0.01, a.pga_g, a.seed)
-        text = at2.format_at2(acc, 0.01, f"ShakeLab synthetic ground motion, seed {a.seed}, {a.pga_g} g")
-        label = f"synthetic-s{a.seed}"
-        (out / f"{label}.at2").write_text(text)
-    rec = at2.parse(text)
-    scale = a.scale if a.scale is not None else (a.target_pga / rec.pga_m_s2 if a.target_pga else 1.0)
-    print(f"record {label}: {len(rec.accel_g)} points, dt {rec.dt_s} s, {rec.duration_s:.2f} s, "
-          f"PGA {rec.pga_m_s2:.3f} m/s² ({rec.pga_m_s2 / at2.G_M_S2:.3f} g); scale {scale:.4g}")
+        text = at2.format_at2(acc, 0.01, f"ShakeLab synthetic, {a.pga_g} g")
+        (out / f"synthetic-s{a.seed}.at2").write_text(text)
+        records.append((f"synthetic-s{a.seed}", text))
+    else:
+        for p in a.at2 or [DATA / "elcentro-1940-ns.at2", DATA / "northridge-1994-rinaldi-228.at2"]:
+            records.append((Path(p).stem, Path(p).read_text()))
 
     c = Client(a.url, a.token, data_dir=a.data_dir)
     bar = None if a.quiet else ProgressBar()
@@ -80,55 +75,70 @@ def main(argv=None) -> int:
             if job.status in job.FINAL:
                 bar.done()
 
+    sim = {"noise": bool(a.noise), "seed": a.seed}
+    worst = 0
     try:
-        spec = None
-        for attempt in range(5 if a.auto_scale else 1):
-            body = {"name": f"eq {label} x{scale:.4g}",
-                    "reference": {"kind": "record", "format": "at2", "text": text, "scale": scale},
-                    "controller": {"kind": "fl_tvc", "tvc_gains": dict(zip(("kd", "kv", "ka"), a.gains))},
-                    "acceptance": {"accel_error_rms_m_s2": a.accept, "abort_accel_error_rms_m_s2": a.abort},
+        req = {k: v for k, v in (("blocks", a.blocks), ("block_duration_s", a.block_duration)) if v is not None}
+        req["simulation"] = sim
+        ident, _ = ensure_identification(c, req, timeout_s=a.timeout, progress=cb)
+        for label, text in records:
+            rec = at2.parse(text)
+            body = {"name": f"eq {label} full scale, auto conditioning",
+                    "reference": {"kind": "record", "format": "at2", "text": text, "scale": 1.0,
+                                  "conditioning": {"mode": "auto"}},
+                    "controller": {"kind": "fl_tvc", "variant": "improved", "tvc_gains": SEISMIC_GAINS},
+                    "acceptance": {"response_spectrum": {"damping_ratio": 0.05, "band_hz": [1, 33],
+                                                         "lower_tolerance": -0.10, "upper_tolerance": 0.30,
+                                                         "required": "reference"}},
                     "level_db": 0}
             try:
                 spec, created = find_or_create_spec(c, body)
-                break
             except ValidationError as e:
-                print(f"server refused scale {scale:.4g}: {e.detail}")
-                for err in e.errors:
-                    if err.get("message") != e.detail:
-                        print(f"  {err.get('field')}: {err.get('message')}")
-                if not a.auto_scale or attempt == 4:
-                    return 1
-                # The server names the largest factor that fits ("scale it by at most F"); keep a
-                # 10 % margin under it, or halve when it does not say.
-                m = re.search(r"scale it by at most ([0-9.eE+-]+)", e.detail + " ".join(
-                    str(x.get("message", "")) for x in e.errors))
-                factor = float(m.group(1)) * 0.9 if m else 0.5
-                scale *= min(max(factor, 1e-3), 0.9)
-        s = spec.get("reference_summary") or {}
-        print(f"spec {spec.id} '{spec.get('name')}' ({'created' if created else 'existing'}): "
-              f"{s.get('duration_s')} s, peak {s.get('peak_accel_m_s2')} m/s², "
-              f"peak velocity {s.get('peak_velocity_m_s')} m/s, peak displacement {s.get('peak_displacement_m')} m")
-        expected = rec.pga_m_s2 * scale
-        got = s.get("peak_accel_m_s2")
-        if got is not None and abs(got - expected) > 0.05 * expected:
-            print(f"note: server peak {got:.4g} m/s² differs from the record's {expected:.4g} m/s² "
-                  "(conditioning of the record: filtering, tapers or resampling)")
-        req = {k: v for k, v in (("blocks", a.blocks), ("block_duration_s", a.block_duration)) if v is not None}
-        req["simulation"] = {"noise": bool(a.noise), "seed": a.seed}
-        ident, _ = ensure_identification(c, req, timeout_s=a.timeout, progress=cb)
-        wait_table_idle(c, a.timeout)
-        run = c.start_run(spec.id, ident.id, simulation={"noise": bool(a.noise), "seed": a.seed})
-        print(f"run {run.id} started")
-        run = c.wait(run, a.timeout, progress=cb)
-        m = run.get("metrics") or {}
-        print(f"run {run.id} {run.status}: RMS error {m.get('accel_error_rms_m_s2')} m/s² "
-              f"(acceptance {a.accept}), peak displacement {m.get('peak_displacement_m')} m, "
-              f"peak accel {m.get('peak_accel_m_s2')} m/s²"
-              + (f", abort {run.get('abort_reason')}: {run.get('abort_detail')}" if run.get("abort_reason") else ""))
-        if run.status in ("completed", "aborted"):
-            paths = report.run_report(run, spec, c.run_signals(run.id, ["aref", "a", "err"]), out / f"run-{run.id}")
-            print("report: " + ", ".join(str(p) for p in paths))
-        return 0 if run.status == "completed" and m.get("acceptance_passed", True) else 3
+                print(f"{label}: the server refused the record: {e.detail}")
+                worst = max(worst, 3)
+                continue
+            s = spec.get("reference_summary") or {}
+            cond = s.get("conditioning") or {}
+            print(f"{label}: PGA {rec.pga_m_s2 / at2.G_M_S2:.3f} g as recorded; conditioned with a "
+                  f"{cond.get('highpass_hz', 0):.3f} Hz high-pass: peak {s.get('peak_displacement_m', 0):.4f} m, "
+                  f"{s.get('peak_velocity_m_s', 0):.3f} m/s, {s.get('peak_accel_m_s2', 0):.3f} m/s² "
+                  f"(rms change {100 * cond.get('rms_accel_change_rel', 0):+.1f} %, spectrum change above "
+                  f"2x corner at most {100 * cond.get('spectrum_change_max_rel', 0):.1f} %)")
+            try:
+                p = c.prediction(spec.id, ident.id)
+                q = p["quantities"]
+                print(f"  prediction: feasible {p['feasible']} (limiting {p['limiting']}, largest level "
+                      f"{p['max_feasible_level_db']:+.1f} dB); valve command {q['valve_command']['peak']:.2f} of "
+                      f"{q['valve_command']['limit']:.0f} V, flow {1000 * q['flow']['peak']:.2f} l/s, "
+                      f"force {q['force']['peak'] / 1000:.1f} of {q['force']['limit'] / 1000:.0f} kN")
+            except ShakeLabError as e:
+                print(f"  prediction unavailable: {e}")
+            wait_table_idle(c, a.timeout)
+            try:
+                run = c.start_run(spec.id, ident.id, simulation=sim, pre_runs=a.pre_runs)
+            except ValidationError as e:
+                print(f"  run refused: {e.detail}")
+                worst = max(worst, 3)
+                continue
+            run = c.wait(run, a.timeout, progress=cb)
+            m = run.get("metrics") or {}
+            rs = m.get("response_spectrum") or {}
+            verdict = "PASS" if run.status == "completed" and m.get("acceptance_passed") else (
+                "INCOMPLETE" if run.status != "completed" else "FAIL")
+            err = m.get("accel_error_rms_true_m_s2", m.get("accel_error_rms_m_s2"))
+            pre = [x.get("run_id") for x in m.get("pre_runs", [])]
+            reasons = (m.get("acceptance") or {}).get("reasons") or []
+            print(f"  run {run.id} {run.status}: {verdict}; TRS/RRS {rs.get('ratio_min', 0):.3f}.."
+                  f"{rs.get('ratio_max', 0):.3f}, rms error {err} m/s²"
+                  + (f", pre-runs {pre}" if pre else "")
+                  + (f"; {'; '.join(reasons)}" if reasons else ""))
+            if run.status in ("completed", "aborted"):
+                paths = report.run_report(run, spec, c.run_signals(run.id, ["aref", "a", "err"]),
+                                          out / f"run-{run.id}")
+                print("  report: " + ", ".join(str(p) for p in paths))
+            if verdict != "PASS":
+                worst = max(worst, 3)
+        return worst
     except ShakeLabError as e:
         print(f"earthquake error: {e}", file=sys.stderr)
         return 1

@@ -195,10 +195,17 @@ class Client:
 
     # ------------------------------------------------------------------ runs
     def start_run(self, spec_id: int, identification_id: int | None = None, *,
-                  simulation: dict | None = None, pace: str | None = None) -> Run:
+                  simulation: dict | None = None, pace: str | None = None,
+                  level_db: float | None = None, pre_runs: list[float] | None = None) -> Run:
         """``POST /api/v1/runs`` (operator) → 202 queued. 409 Conflict when the table is busy or
-        in fault or no identification is approved; 404 NotFound for an unknown spec."""
+        in fault or no identification is approved; 404 NotFound for an unknown spec; 422 when the
+        reference does not fit the table at ``level_db`` (default the spec's). ``pre_runs``: the
+        levels (dB) of low-level runs that refine the drive before the full-level one."""
         body: dict[str, Any] = {"spec_id": int(spec_id)}
+        if level_db is not None:
+            body["level_db"] = float(level_db)
+        if pre_runs:
+            body["pre_runs"] = [{"level_db": float(x)} for x in pre_runs]
         if identification_id is not None:
             body["identification_id"] = int(identification_id)
         if simulation is not None:
@@ -206,6 +213,12 @@ class Client:
         if pace is not None:
             body["pace"] = pace
         return Run(self._post("/api/v1/runs", body))
+
+    def prediction(self, spec_id: int, identification_id: int | None = None,
+                   level_db: float | None = None) -> dict:
+        """``GET /api/v1/specs/{id}/prediction``: peaks against limits, margins, ``feasible``."""
+        return self._get(f"/api/v1/specs/{int(spec_id)}/prediction",
+                         params={"identification_id": identification_id, "level_db": level_db})
 
     def list_runs(self, limit: int = 50, offset: int = 0, spec_id: int | None = None,
                   table: str | None = None) -> dict:

@@ -105,18 +105,21 @@ def test_campaign_stops_when_rms_exceeds_acceptance(server, approved_ident, tmp_
 def test_earthquake_synthetic_record(server, approved_ident, tmp_path):
     settle(server.client())
     out = tmp_path / "eq"
-    p = run_example(server, "earthquake.py", "--synthetic", "--duration", "3", "--pga-g", "0.05", "--out", out)
+    p = run_example(server, "earthquake.py", "--synthetic", "--duration", "3", "--pga-g", "0.05",
+                    "--pre-runs", "--out", out)
     assert p.returncode in (0, 3), p.stdout + p.stderr
     assert (out / "synthetic-s1.at2").exists()
+    assert "conditioned with a" in p.stdout and "TRS/RRS" in p.stdout, p.stdout
     run_dirs = list(out.glob("run-*"))
     assert len(run_dirs) == 1 and (run_dirs[0] / "error_time.png").exists()
     run = json.loads((run_dirs[0] / "run.json").read_text())
     assert run["spec"]["spec"]["reference"]["kind"] == "record"
+    assert run["spec"]["spec"]["reference"]["conditioning"]["mode"] == "auto"
     # the server's peak is the record's peak (0.05 g) after its own conditioning
     assert run["spec"]["reference_summary"]["peak_accel_m_s2"] == pytest.approx(0.05 * 9.80665, rel=0.15)
 
 
-def test_earthquake_record_beyond_the_table_is_refused_then_scaled(server, approved_ident, tmp_path):
+def test_earthquake_real_record_plays_at_full_scale_conditioned(server, approved_ident, tmp_path):
     at2 = [p for p in (PY_ROOT.parents[1] / "tests" / "data" / "northridge-1994-rinaldi-228.at2",
                        PY_ROOT.parents[2] / "shared" / "data" / "northridge-1994-rinaldi-228.at2")
            if p.exists()]
@@ -124,7 +127,8 @@ def test_earthquake_record_beyond_the_table_is_refused_then_scaled(server, appro
         pytest.skip("Rinaldi record not available")
     settle(server.client())
     out = tmp_path / "rinaldi"
-    p = run_example(server, "earthquake.py", "--at2", at2[0], "--scale", "1", "--auto-scale", "--out", out)
-    assert "server refused scale 1" in p.stdout, p.stdout + p.stderr  # 0.39 m > the ±0.15 m stroke
+    p = run_example(server, "earthquake.py", "--at2", at2[0], "--pre-runs", "--out", out)
+    assert "the server refused" not in p.stdout, p.stdout + p.stderr  # 0.39 m as recorded
+    assert "completed" in p.stdout, p.stdout + p.stderr
     assert p.returncode in (0, 3), p.stdout + p.stderr
     assert list(out.glob("run-*/accel.png"))

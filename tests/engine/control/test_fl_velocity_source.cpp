@@ -24,8 +24,8 @@ TEST(FlVelocitySource, ReferenceVelocityEntersF2) {
   FlTvcController estimate(fl, o);
   o.fl_velocity_from_reference = true;
   FlTvcController reference(fl, o);
-  (void)estimate.update(m, sp);
-  (void)reference.update(m, sp);
+  (void)estimate.update(m, 0.0, sp);
+  (void)reference.update(m, 0.0, sp);
   const FlTerms t = fl_terms(fl, true, 0.0, 0.3, 14e6, 14e6);
   const FlTerms t0 = fl_terms(fl, true, 0.0, 0.0, 14e6, 14e6);
   EXPECT_NEAR(estimate.last().y_des_m, fl_spool_demand(fl, t0, 1e5), 1e-15);
