@@ -207,6 +207,7 @@ json to_json(const RunMetricsView& m) {
   return {{"accel_error_rms_m_s2", m.accel_error_rms_m_s2},
           {"accel_error_peak_m_s2", m.accel_error_peak_m_s2},
           {"accel_error_rms_rel", m.accel_error_rms_rel},
+          {"accel_error_rms_true_m_s2", opt(m.accel_error_rms_true_m_s2)},
           {"peak_displacement_m", m.peak_displacement_m},
           {"peak_velocity_m_s", m.peak_velocity_m_s},
           {"peak_accel_m_s2", m.peak_accel_m_s2},

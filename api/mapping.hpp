@@ -127,6 +127,8 @@ struct RunMetricsView {
   double accel_error_rms_m_s2 = 0.0;
   double accel_error_peak_m_s2 = 0.0;
   double accel_error_rms_rel = 0.0;  ///< rms(err) / rms(aref)
+  std::optional<double>
+      accel_error_rms_true_m_s2;  ///< against the simulator's truth; null on hardware
   double peak_displacement_m = 0.0;
   double peak_velocity_m_s = 0.0;
   double peak_accel_m_s2 = 0.0;

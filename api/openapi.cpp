@@ -377,6 +377,8 @@ json schemas() {
       object({{"accel_error_rms_m_s2", num("")},
               {"accel_error_peak_m_s2", num("")},
               {"accel_error_rms_rel", num("rms(err)/rms(aref)")},
+              {"accel_error_rms_true_m_s2",
+               nullable(num("rms(aref - a_true), the simulator's true table acceleration"))},
               {"peak_displacement_m", num("")},
               {"peak_velocity_m_s", num("")},
               {"peak_accel_m_s2", num("")},

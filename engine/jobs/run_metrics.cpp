@@ -86,8 +86,8 @@ std::optional<StopMetrics> stop_from(const rt::Job& job, const std::vector<doubl
   s.planned_decel_m_s2 = job.abort.planned_decel_m_s2;
   s.fit = job.abort.fit;
   s.mode = job.abort.mode;
-  s.above_limit = job.abort.fit == rt::StopFit::kAboveLimit ||
-                  job.abort.fit == rt::StopFit::kCannotFit;
+  s.above_limit =
+      job.abort.fit == rt::StopFit::kAboveLimit || job.abort.fit == rt::StopFit::kCannotFit;
   s.settled = job.abort.settled;
   return s;
 }
@@ -123,6 +123,11 @@ RunMetrics run_metrics(const rt::Job& job, double dt_s) {
   }
   m.accel_error_rms_m_s2 = std::sqrt(se / static_cast<double>(n));
   m.accel_error_rms_rel = sr > 0 ? std::sqrt(se / sr) : 0.0;
+  if (r.a_true.size() >= n) {
+    double st = 0;
+    for (std::size_t i = 0; i < n; ++i) st += (r.aref[i] - r.a_true[i]) * (r.aref[i] - r.a_true[i]);
+    m.accel_error_rms_true_m_s2 = std::sqrt(st / static_cast<double>(n));
+  }
 
   m.peak_velocity_m_s = peak_abs(velocity_of(r.a, n, dt_s), 0, n);
 

@@ -56,6 +56,9 @@ struct RunMetrics {
   double accel_error_rms_m_s2 = 0.0;
   double accel_error_peak_m_s2 = 0.0;
   double accel_error_rms_rel = 0.0;  ///< rms(err) / rms(aref)
+  /// rms(aref - a_true), the simulator's true table acceleration (none on hardware): tracking
+  /// apart from the accelerometer's own noise.
+  std::optional<double> accel_error_rms_true_m_s2;
   double peak_displacement_m = 0.0;
   double peak_velocity_m_s = 0.0;  ///< from the measured acceleration (drift-free integration)
   double peak_accel_m_s2 = 0.0;

@@ -36,6 +36,7 @@ api::RunMetricsView to_view(const jobs::RunMetrics& m) {
   v.accel_error_rms_m_s2 = m.accel_error_rms_m_s2;
   v.accel_error_peak_m_s2 = m.accel_error_peak_m_s2;
   v.accel_error_rms_rel = m.accel_error_rms_rel;
+  v.accel_error_rms_true_m_s2 = m.accel_error_rms_true_m_s2;
   v.peak_displacement_m = m.peak_displacement_m;
   v.peak_velocity_m_s = m.peak_velocity_m_s;
   v.peak_accel_m_s2 = m.peak_accel_m_s2;
@@ -70,8 +71,7 @@ bool interrupted_by_shutdown(const rt::Job& done, const JobControl& control) {
 }
 
 json judged_metrics(const char* kind, std::int64_t id, const api::SpecDocument& spec,
-                    const rt::Job& done, const jobs::RunMetrics& m, double dt_s,
-                    bool interrupted) {
+                    const rt::Job& done, const jobs::RunMetrics& m, double dt_s, bool interrupted) {
   json metrics = api::to_json(to_view(m));
   const auto verdict =
       jobs::run_verdict(done, m, api::criteria_of(spec), dt_s,

@@ -7,6 +7,6 @@ shakelab_gtest(test_jobs_memory SOURCES test_job_memory.cpp LIBS shakelab_engine
 # Jobs built by engine/jobs and run through the loop's cycle code on the simulated plant.
 shakelab_gtest(test_jobs_planned_stop_sim SOURCES test_planned_stop_sim.cpp LIBS shakelab_engine
   LABELS engine jobs)
-foreach(t verdict prediction acceptance)
+foreach(t verdict run_metrics prediction acceptance)
   shakelab_gtest(test_jobs_${t} SOURCES test_${t}.cpp LIBS shakelab_engine LABELS engine jobs)
 endforeach()
