@@ -59,9 +59,9 @@ void add_outcome(json& metrics, const jobs::RunMetrics& m, const jobs::Verdict& 
     metrics["response_spectrum"] = {{"passed", false}, {"error", *v.response_spectrum_error}};
   }
   if (const auto& p = v.psd) {
-    metrics["psd"] = {{"freq_hz", p->freq_hz},   {"reference", p->reference},
-                      {"measured", p->measured}, {"worst_db", p->worst_db},
-                      {"worst_freq_hz", p->worst_freq_hz}, {"passed", p->passed}};
+    metrics["psd"] = {
+        {"freq_hz", p->freq_hz},   {"reference", p->reference},         {"measured", p->measured},
+        {"worst_db", p->worst_db}, {"worst_freq_hz", p->worst_freq_hz}, {"passed", p->passed}};
   } else if (v.psd_error) {
     metrics["psd"] = {{"passed", false}, {"error", *v.psd_error}};
   }

@@ -26,7 +26,8 @@ std::string why_stopped(const rt::Job& job, double dt_s, EndCause cause) {
                                         : "aborted" + when + " by operator";
   }
   std::string s = "stopped" + when + " by the " + rt::to_string(t.reason) + " interlock";
-  if (t.channel != rt::SensorChannel::kNone) s += std::string(" (") + rt::to_string(t.channel) + ")";
+  if (t.channel != rt::SensorChannel::kNone)
+    s += std::string(" (") + rt::to_string(t.channel) + ")";
   return s + ": value " + num(t.value) + ", limit " + num(t.limit);
 }
 
@@ -42,7 +43,8 @@ Verdict run_verdict(const rt::Job& job, const RunMetrics& m, const Criteria& c, 
       v.reasons.push_back(why_stopped(job, dt_s, cause));
       if (m.stop && m.stop->above_limit)
         v.reasons.push_back("the stop had to exceed the stop acceleration limit (planned " +
-                            num(m.stop->planned_decel_m_s2, 3) + " m/s^2): the stroke left no "
+                            num(m.stop->planned_decel_m_s2, 3) +
+                            " m/s^2): the stroke left no "
                             "gentler way");
       break;
     default:
@@ -51,8 +53,8 @@ Verdict run_verdict(const rt::Job& job, const RunMetrics& m, const Criteria& c, 
   }
   if (c.accel_error_rms_m_s2 && m.accel_error_rms_m_s2 > *c.accel_error_rms_m_s2) {
     v.reasons.push_back("RMS acceleration error " + num(m.accel_error_rms_m_s2) +
-                        " m/s^2 is above the acceptance threshold " +
-                        num(*c.accel_error_rms_m_s2) + " m/s^2");
+                        " m/s^2 is above the acceptance threshold " + num(*c.accel_error_rms_m_s2) +
+                        " m/s^2");
   }
   // The spectra compare the measured acceleration with the reference as played, over the
   // tracking phase (the stop's samples are not the test).
@@ -63,8 +65,8 @@ Verdict run_verdict(const rt::Job& job, const RunMetrics& m, const Criteria& c, 
       v.response_spectrum = check_response_spectrum(a, ref, dt_s, *c.response_spectrum);
       const auto& r = *v.response_spectrum;
       if (!r.passed)
-        v.reasons.push_back("TRS/RRS " + num(r.ratio_min) + ".." + num(r.ratio_max) +
-                            " over " + num(c.response_spectrum->band_lo_hz) + "-" +
+        v.reasons.push_back("TRS/RRS " + num(r.ratio_min) + ".." + num(r.ratio_max) + " over " +
+                            num(c.response_spectrum->band_lo_hz) + "-" +
                             num(c.response_spectrum->band_hi_hz) + " Hz is outside the band " +
                             num(1.0 + c.response_spectrum->lower_tolerance) + ".." +
                             num(1.0 + c.response_spectrum->upper_tolerance));

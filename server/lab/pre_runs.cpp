@@ -132,8 +132,8 @@ std::optional<JobEnd> JobWork::pre_runs(const PreRunContext& c, jobs::RunInputs&
       // that were never played. An abort the server's shutdown sent interrupts them all.
       const bool stopped = aborted || status == rt::JobStatus::kAborted;
       const auto end = control.shutting_down() ? ArchiveWriter::Unplayed::kInterrupted
-                       : stopped              ? ArchiveWriter::Unplayed::kAborted
-                                              : ArchiveWriter::Unplayed::kFailed;
+                       : stopped               ? ArchiveWriter::Unplayed::kAborted
+                                               : ArchiveWriter::Unplayed::kFailed;
       const std::string why = "pre-run " + std::to_string(p.id) + " at " +
                               api::fmt_num(p.level_db) + " dB ended " +
                               (interrupted ? "interrupted" : rt::to_string(status)) +

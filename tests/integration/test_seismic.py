@@ -87,10 +87,12 @@ def test_prediction_of_a_playable_record(lab):
 
 
 def test_prediction_refuses_what_the_table_cannot_do_and_names_why(lab):
-    # 30 Hz at 100 m/s^2: inside the stroke (2.8 mm) and velocity (0.53 m/s) limits, but the
-    # force (5080 kg x 100 m/s^2 = 508 kN) is three times supply pressure x area (165 kN).
+    # 6 Hz at 40 m/s^2: inside the stroke (28 mm), velocity (1.06 m/s) and the actuator's
+    # acceleration limit that spec creation checks, but with the building on the table the
+    # identified IF asks for about 5.6 times supply pressure x area (165 kN) of force, and the
+    # valve cannot pass the flow at that pressure drop.
     dt, n = 0.001, 4000
-    a = [100.0 * math.sin(2 * math.pi * 30 * i * dt) for i in range(n + 1)]
+    a = [40.0 * math.sin(2 * math.pi * 6 * i * dt) for i in range(n + 1)]
     spec = lab.create_spec({"name": "too strong",
                             "reference": {"kind": "record", "dt_s": dt, "accel_m_s2": a,
                                           "conditioning": {"mode": "auto", "highpass_hz": 1.0}},
@@ -125,3 +127,34 @@ def test_pre_runs_are_archived_runs_that_refine_the_full_level_one(lab):
     child = lab.get(f"/api/v1/runs/{pre[0]['run_id']}").json()
     assert child["metrics"]["reference_peak_accel_m_s2"] == pytest.approx(
         run["metrics"]["reference_peak_accel_m_s2"] * 10 ** (-12 / 20), rel=1e-6)
+
+
+def test_response_spectrum_and_psd_feed_the_one_verdict(lab):
+    # The same run judged twice: within the usual -10 %/+30 % band it passes; a band no real
+    # table meets (+/-0.01 %) fails, and the reason names the spectra.
+    def spec_with(lower, upper):
+        body = record_spec("elcentro-1940-ns.at2", {"mode": "auto"})
+        body["name"] = f"rs {lower} {upper}"
+        body["acceptance"] = {
+            "response_spectrum": {"damping_ratio": 0.05, "band_hz": [1, 33],
+                                  "lower_tolerance": lower, "upper_tolerance": upper,
+                                  "required": "reference"},
+            "psd": {"band_hz": [1, 20], "tolerance_db": 3, "resolution_hz": 0.5}}
+        return lab.create_spec(body)
+
+    ok = lab.run(spec_with(-0.10, 0.30)["id"], level_db=-12)
+    m = ok["metrics"]
+    assert ok["status"] == "completed", ok
+    rs = m["response_spectrum"]
+    assert 0.9 <= rs["ratio_min"] <= rs["ratio_max"] <= 1.3 and rs["passed"] is True
+    assert m["psd"]["passed"] is True and abs(m["psd"]["worst_db"]) <= 3
+    assert m["acceptance_passed"] is True and m["acceptance"] == {"passed": True, "reasons": []}
+    # Simulated: the error against the table's true acceleration is reported too.
+    assert 0 < m["accel_error_rms_true_m_s2"] <= m["accel_error_rms_m_s2"] * 1.5
+
+    tight = lab.run(spec_with(-1e-4, 1e-4)["id"], level_db=-12)
+    m = tight["metrics"]
+    assert tight["status"] == "completed"
+    assert m["response_spectrum"]["passed"] is False
+    assert m["acceptance_passed"] is False
+    assert any(r.startswith("TRS/RRS ") for r in m["acceptance"]["reasons"]), m["acceptance"]
