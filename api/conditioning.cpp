@@ -65,13 +65,11 @@ nlohmann::json to_json(const RecordConditioning& c) {
           {"taper_s", c.taper_s}};
 }
 
-}  // namespace shakelab::api
-
-namespace shakelab::api {
-nlohmann::json to_json(const ConditioningSummary& s) {
-  return {{"mode", to_string(s.requested.mode)},
-          {"baseline", to_string(s.requested.baseline)},
-          {"taper_s", s.requested.taper_s},
+nlohmann::json to_json(const ConditioningSummary& sum) {
+  const auto& s = sum.report;
+  return {{"mode", to_string(sum.requested.mode)},
+          {"baseline", to_string(sum.requested.baseline)},
+          {"taper_s", sum.requested.taper_s},
           {"highpass_auto", s.highpass_auto},
           {"highpass_fits", s.highpass_fits},
           {"highpass_hz", s.highpass_hz},

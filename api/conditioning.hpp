@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/jobs/reference.hpp"
+
 namespace shakelab::api {
 
 enum class ConditioningMode { kNone, kAuto };
@@ -35,16 +37,8 @@ struct RecordConditioning {
 /// What the conditioning did and cost (reference_summary.conditioning).
 struct ConditioningSummary {
   RecordConditioning requested;
-  bool highpass_auto = false;
-  bool highpass_fits = true;  ///< auto: a corner inside the search range fits the envelope
-  double highpass_hz = 0.0;   ///< the corner used (0: none)
-  double rms_accel_change_rel = 0.0;
-  double accel_difference_rms_rel = 0.0;
-  double spectrum_change_max_rel = 0.0;  ///< 5 %-damped PSA, above twice the corner
-  double spectrum_change_at_hz = 0.0;
-  double original_peak_accel_m_s2 = 0.0;
-  double original_peak_velocity_m_s = 0.0;  ///< integral from rest of the record as given
-  double original_peak_displacement_m = 0.0;
+  /// The engine's report, its original peaks at the spec's level.
+  jobs::ConditioningReport report;
 };
 
 [[nodiscard]] nlohmann::json to_json(const RecordConditioning& c);

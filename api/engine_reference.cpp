@@ -112,16 +112,10 @@ ReferenceSummary reference_summary(const SpecDocument& spec, const jobs::BuiltRe
     const auto& c = *ref.conditioning;
     ConditioningSummary sum;
     sum.requested = std::get<RecordReference>(*spec.reference).conditioning;
-    sum.highpass_auto = c.highpass_auto;
-    sum.highpass_fits = c.highpass_fits;
-    sum.highpass_hz = c.highpass_hz;
-    sum.rms_accel_change_rel = c.rms_accel_change_rel;
-    sum.accel_difference_rms_rel = c.accel_difference_rms_rel;
-    sum.spectrum_change_max_rel = c.spectrum_change_max_rel;
-    sum.spectrum_change_at_hz = c.spectrum_change_at_hz;
-    sum.original_peak_accel_m_s2 = c.original_peak_accel_m_s2 * g;
-    sum.original_peak_velocity_m_s = c.original_peak_velocity_m_s * g;
-    sum.original_peak_displacement_m = c.original_peak_displacement_m * g;
+    sum.report = c;
+    sum.report.original_peak_accel_m_s2 *= g;
+    sum.report.original_peak_velocity_m_s *= g;
+    sum.report.original_peak_displacement_m *= g;
     s.conditioning = sum;
   }
   return s;

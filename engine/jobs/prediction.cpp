@@ -50,8 +50,8 @@ std::vector<PredictedQuantity> evaluate(const Unit& u, double scale, double dt,
     const double x = scale * u.x[i], v = scale * u.v[i], dp = scale * u.dp[i];
     const double force = scale * u.force[i];
     const double p1 = pm + 0.5 * force / fp.area_m2, p2 = pm - 0.5 * force / fp.area_m2;
-    wx.offer(x, lim.stroke_m, t);
-    wv.offer(v, lim.velocity_m_s, t);
+    wx.offer(x, lim.interlocks.stroke_limit_m, t);
+    wv.offer(v, lim.interlocks.velocity_limit_m_s, t);
     wf.offer(force, f_max, t);
     if (p1 > p_hi || p2 > p_hi) p_hi = std::max(p1, p2), t_hi = t;
     if (p1 < p_lo || p2 < p_lo) p_lo = std::min(p1, p2), t_lo = t;
@@ -74,10 +74,12 @@ std::vector<PredictedQuantity> evaluate(const Unit& u, double scale, double dt,
   std::vector<PredictedQuantity> q = {make("displacement", "m", wx), make("velocity", "m/s", wv),
                                       make("flow", "m^3/s", wq), make("force", "N", wf),
                                       make("valve_command", "V", wu)};
-  q.push_back({"pressure_high", "Pa", p_hi, lim.pressure_max_pa,
-               (lim.pressure_max_pa - p_hi) / (lim.pressure_max_pa - pm), t_hi});
-  q.push_back({"pressure_low", "Pa", p_lo, lim.pressure_min_pa,
-               (p_lo - lim.pressure_min_pa) / (pm - lim.pressure_min_pa), t_lo});
+  q.push_back({"pressure_high", "Pa", p_hi, lim.interlocks.pressure_max_pa,
+               (lim.interlocks.pressure_max_pa - p_hi) / (lim.interlocks.pressure_max_pa - pm),
+               t_hi});
+  q.push_back({"pressure_low", "Pa", p_lo, lim.interlocks.pressure_min_pa,
+               (p_lo - lim.interlocks.pressure_min_pa) / (pm - lim.interlocks.pressure_min_pa),
+               t_lo});
   return q;
 }
 

@@ -11,6 +11,7 @@
 
 #include "engine/control/controller_config.hpp"
 #include "engine/jobs/job_builder.hpp"
+#include "engine/rt/interlocks.hpp"
 #include "engine/sysid/identification_result.hpp"
 
 namespace shakelab::jobs {
@@ -26,10 +27,8 @@ struct PredictedQuantity {
 };
 
 struct PredictionLimits {
-  double stroke_m = 0.14;
-  double velocity_m_s = 1.2;
-  double pressure_min_pa = -1e5;
-  double pressure_max_pa = 3.0e7;
+  /// The run's interlocks: stroke, velocity and chamber pressure limits are predicted against.
+  rt::InterlockLimits interlocks;
   /// Sensor noise of the accelerometer (m/s^2 rms per sample): what the TVC feeds back and
   /// the table then follows within the loop's bandwidth (0 = not counted).
   double accel_noise_rms_m_s2 = 0.0;

@@ -24,10 +24,7 @@ std::optional<jobs::Prediction> Predictor::predict(const api::SpecDocument& spec
   const double g = api::level_gain(level_db);
   for (double& v : ref.a_m_s2) v *= g;
   jobs::PredictionLimits lim;
-  lim.stroke_m = cfg_.interlocks.stroke_limit_m;
-  lim.velocity_m_s = cfg_.interlocks.velocity_limit_m_s;
-  lim.pressure_min_pa = cfg_.interlocks.pressure_min_pa;
-  lim.pressure_max_pa = cfg_.interlocks.pressure_max_pa;
+  lim.interlocks = interlock_limits(cfg_);
   lim.accel_noise_rms_m_s2 = cfg_.plant.sensors.noise_rms_v * cfg_.plant.sensors.accel_gain_m_s2_v;
   control::TvcGains gains = spec.controller.config.tvc;
   if (spec.controller.config.kind == control::ControllerKind::kFl) gains = {0.0, 0.0, 0.0};

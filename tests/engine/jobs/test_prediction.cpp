@@ -80,7 +80,7 @@ TEST(Prediction, RefusesWhatTheValveCannotDoAndFindsTheLargestLevel) {
   // 2 Hz at 40 m/s^2: 3.2 m/s, beyond the no-load valve velocity (2.26 m/s) and the 1.2 m/s
   // velocity limit, within the stroke.
   PredictionLimits lim;
-  lim.velocity_m_s = 10.0;  // let the valve's own flow be what fails
+  lim.interlocks.velocity_limit_m_s = 10.0;  // let the valve's own flow be what fails
   const auto id = rigid_mass();
   const Prediction p = predict_run(sine(40.0, dt), id, known, lim, {1, 0.5, 0.25});
   EXPECT_FALSE(p.feasible);
