@@ -30,8 +30,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const auto shape = api::run_shape(spec, samples);
     (void)jobs::run_memory(shape, kLimits.dt_s, 57002);
     if (spec.reference && samples <= 40000) {
-      FUZZ_CHECK(api::built_reference(spec, kLimits.dt_s).a_m_s2.size() == samples);
-      const auto summary = api::reference_summary(spec, kLimits.dt_s);
+      FUZZ_CHECK(api::built_reference(spec, kLimits.dt_s, kLimits).a_m_s2.size() == samples);
+      const auto summary = api::reference_summary(spec, kLimits.dt_s, kLimits);
       api::check_reference_physics(spec, summary, kLimits);
       FUZZ_CHECK(std::isfinite(summary.peak_accel_m_s2) &&
                  std::isfinite(summary.peak_displacement_m) &&
