@@ -25,7 +25,6 @@
 #include "server/lab/lab.hpp"
 #include "server/auth/token_admin.hpp"
 #include "server/auth/tokens.hpp"
-#include "server/http/token_routes.hpp"
 #include "server/telemetry/hub.hpp"
 #include "server/telemetry/websocket_session.hpp"
 #include "storage/archive.hpp"
@@ -311,8 +310,8 @@ void Service::start(StartMode mode) {
   m.router->set_fallback([&m](http::RequestContext& c, http::Response& out) {
     return http::serve_static(m.web_root, c, out);
   });
-  http::register_routes(*m.router, *m.lab, m.metrics, m.cfg.server.body_limit_bytes, *m.archive);
-  http::register_token_routes(*m.router, *m.tokens);
+  http::register_routes(*m.router, *m.lab, m.metrics, m.cfg.server.body_limit_bytes, *m.archive,
+                        *m.tokens);
   if (mode == StartMode::kInProcess) return;
 
   const auto priv = m.lab->start();

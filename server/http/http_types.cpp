@@ -83,4 +83,17 @@ std::optional<std::string> decode_segment(std::string_view s) {
   return out;
 }
 
+const char* role_name(Role r) {
+  switch (r) {
+    case Role::kViewer:
+      return "viewer";
+    case Role::kOperator:
+      return "operator";
+    case Role::kEngineer:
+      return "engineer";
+    default:
+      return "none";
+  }
+}
+
 }  // namespace shakelab::server::http

@@ -55,6 +55,10 @@ using Response = bhttp::response<Body>;
 
 enum class Role { kNone = 0, kViewer = 1, kOperator = 2, kEngineer = 3 };
 
+/// The role's name as tokens, problems and the OpenAPI document's x-min-role spell it
+/// ("none" for kNone).
+[[nodiscard]] const char* role_name(Role role);
+
 struct Caller {
   Role role = Role::kNone;
   std::string name;  ///< token name, for the audit log

@@ -44,19 +44,6 @@ std::optional<std::vector<std::string>> request_segments(std::string_view raw) {
   return out;
 }
 
-const char* role_name(Role r) {
-  switch (r) {
-    case Role::kViewer:
-      return "viewer";
-    case Role::kOperator:
-      return "operator";
-    case Role::kEngineer:
-      return "engineer";
-    default:
-      return "none";
-  }
-}
-
 Response from_problem(const Request& req, const api::Problem& p) {
   // api::to_json makes every string valid UTF-8; replace is the second line of defence.
   Response res =
@@ -101,6 +88,12 @@ Response internal_error_response(const Request& req) {
 
 void Router::add(std::string method, std::string pattern, Role min_role, Handler handler,
                  std::initializer_list<std::string_view> query_params) {
+  add(std::move(method), std::move(pattern), min_role, std::move(handler),
+      std::span<const std::string_view>(query_params.begin(), query_params.size()));
+}
+
+void Router::add(std::string method, std::string pattern, Role min_role, Handler handler,
+                 std::span<const std::string_view> query_params) {
   Route r{std::move(method), std::move(pattern), min_role, std::move(handler), {}, {}};
   for (auto q : query_params) r.query_params.emplace_back(q);
   r.segments = split_pattern(r.pattern);

@@ -8,6 +8,7 @@
 #include <initializer_list>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -36,6 +37,8 @@ class Router {
   /// `query_params` lists the parameters the route reads; any other is 422 query.<name>.
   void add(std::string method, std::string pattern, Role min_role, Handler handler,
            std::initializer_list<std::string_view> query_params = {});
+  void add(std::string method, std::string pattern, Role min_role, Handler handler,
+           std::span<const std::string_view> query_params);
   /// Fallback for GETs no route matches (static files of the web monitor). Returns false when
   /// it has nothing, and the router answers 404.
   void set_fallback(std::function<bool(RequestContext&, Response&)> fallback);

@@ -1,14 +1,18 @@
 #include "server/http/routes.hpp"
 
 #include <limits>
+#include <memory>
+#include <vector>
 
 #include "api/json_body.hpp"
 #include "api/mapping.hpp"
 #include "api/media_type.hpp"
 #include "api/openapi.hpp"
+#include "api/prediction_view.hpp"
 #include "api/problem.hpp"
 #include "server/export/archive_routes.hpp"
 #include "server/http/request_metrics.hpp"
+#include "server/http/token_routes.hpp"
 #include "server/lab/lab.hpp"
 
 namespace shakelab::server::http {
@@ -43,118 +47,155 @@ storage::TableSelector table_of(const RequestContext& c) {
   return exporting::table_query(c.query.get("table").value_or(""));
 }
 
-}  // namespace
+// Handlers: captureless, so the table below is a constant.
+Response health(RouteDeps& d, RequestContext& c) {
+  return ok(c, api::health_to_json(SHAKELAB_VERSION, d.lab.plant_kind()));
+}
+Response openapi(RouteDeps&, RequestContext& c) { return ok(c, api::openapi_document()); }
+Response whoami(RouteDeps&, RequestContext& c) {
+  return ok(c, json{{"name", c.caller.name}, {"role", role_name(c.caller.role)}});
+}
+Response metrics(RouteDeps& d, RequestContext& c) {
+  return text_response(
+      c.req, status::ok,
+      d.metrics.text() + d.lab.views().metrics_text() + exporting::archive_metrics_text(d.archive),
+      "text/plain; version=0.0.4");
+}
+Response table(RouteDeps& d, RequestContext& c) { return ok(c, d.lab.views().table()); }
+Response reset_table(RouteDeps& d, RequestContext& c) { return ok(c, d.lab.reset_table()); }
 
-void register_routes(Router& r, lab::Lab& lab, RequestMetrics& metrics, std::size_t,
-                     storage::Archive& archive) {
-  exporting::register_archive_routes(r, archive);
-  r.add("GET", "/api/v1/health", Role::kNone, [&lab](RequestContext& c) {
-    return ok(c, api::health_to_json(SHAKELAB_VERSION, lab.plant_kind()));
-  });
-  r.add("GET", "/api/v1/openapi.json", Role::kNone,
-        [](RequestContext& c) { return ok(c, api::openapi_document()); });
-  r.add("GET", "/api/v1/whoami", Role::kViewer, [](RequestContext& c) {
-    const char* role = c.caller.role == Role::kEngineer   ? "engineer"
-                       : c.caller.role == Role::kOperator ? "operator"
-                                                          : "viewer";
-    return ok(c, json{{"name", c.caller.name}, {"role", role}});
-  });
-  r.add("GET", "/metrics", Role::kViewer, [&lab, &metrics, &archive](RequestContext& c) {
-    return text_response(
-        c.req, status::ok,
-        metrics.text() + lab.views().metrics_text() + exporting::archive_metrics_text(archive),
-        "text/plain; version=0.0.4");
-  });
-
-  // Table
-  r.add("GET", "/api/v1/table", Role::kViewer,
-        [&lab](RequestContext& c) { return ok(c, lab.views().table()); });
-  r.add("POST", "/api/v1/table/reset", Role::kOperator,
-        [&lab](RequestContext& c) { return ok(c, lab.reset_table()); });
-
-  // Specs
-  r.add("POST", "/api/v1/specs", Role::kOperator, [&lab](RequestContext& c) {
-    const json body = body_of(c);
-    if (!body.is_object()) throw api::validation("/", "the specification must be a JSON object");
-    return ok(c, lab.create_spec(body, c.caller), status::created);
-  });
-  r.add("GET", "/api/v1/specs", Role::kViewer,
-        [&lab](RequestContext& c) {
-          return ok(c, lab.views().specs(api::parse_pagination(c.query), table_of(c)));
-        },
-        {"limit", "offset", "table"});
-  r.add("GET", "/api/v1/specs/{id}", Role::kViewer,
-        [&lab](RequestContext& c) { return ok(c, lab.views().spec(id_of(c, "spec"))); });
-  r.add("GET", "/api/v1/specs/{id}/prediction", Role::kViewer,
-        [&lab](RequestContext& c) {
-          // level_db is signed, which Query::number does not take: the values go to the
-          // prediction's own strict parser (whole string, finite, in range).
-          return ok(
-              c, lab.prediction(id_of(c, "spec"), api::parse_prediction_query(
+Response create_spec(RouteDeps& d, RequestContext& c) {
+  const json body = body_of(c);
+  if (!body.is_object()) throw api::validation("/", "the specification must be a JSON object");
+  return ok(c, d.lab.create_spec(body, c.caller), status::created);
+}
+Response list_specs(RouteDeps& d, RequestContext& c) {
+  return ok(c, d.lab.views().specs(api::parse_pagination(c.query), table_of(c)));
+}
+Response get_spec(RouteDeps& d, RequestContext& c) {
+  return ok(c, d.lab.views().spec(id_of(c, "spec")));
+}
+Response spec_prediction(RouteDeps& d, RequestContext& c) {
+  // level_db is signed, which Query::number does not take: the values go to the prediction's
+  // own strict parser (whole string, finite, in range).
+  return ok(c, d.lab.prediction(id_of(c, "spec"), api::parse_prediction_query(
                                                       c.query.get("identification_id").value_or(""),
                                                       c.query.get("level_db").value_or(""))));
-        },
-        {"identification_id", "level_db"});
-  r.add("DELETE", "/api/v1/specs/{id}", Role::kOperator, [&lab](RequestContext& c) {
-    lab.delete_spec(id_of(c, "spec"));
-    Response res{status::no_content, c.req.version()};
-    res.keep_alive(c.req.keep_alive());
-    res.prepare_payload();
-    return res;
-  });
+}
+Response delete_spec(RouteDeps& d, RequestContext& c) {
+  d.lab.delete_spec(id_of(c, "spec"));
+  Response res{status::no_content, c.req.version()};
+  res.keep_alive(c.req.keep_alive());
+  res.prepare_payload();
+  return res;
+}
 
-  // Identifications
-  r.add("POST", "/api/v1/identifications", Role::kOperator, [&lab](RequestContext& c) {
-    return ok(c, lab.start_identification(body_of(c), c.caller), status::accepted);
-  });
-  r.add("GET", "/api/v1/identifications", Role::kViewer,
-        [&lab](RequestContext& c) {
-          return ok(c, lab.views().identifications(api::parse_pagination(c.query), table_of(c)));
-        },
-        {"limit", "offset", "table"});
-  r.add("GET", "/api/v1/identifications/{id}", Role::kViewer, [&lab](RequestContext& c) {
-    return ok(c, lab.views().identification(id_of(c, "identification")));
-  });
-  r.add("GET", "/api/v1/identifications/{id}/frf", Role::kViewer,
-        [&lab](RequestContext& c) {
-          const auto decimate = c.query.integer("decimate", 1, 100000).value_or(1);
-          return ok(c, lab.views().frf(id_of(c, "identification"), static_cast<int>(decimate)));
-        },
-        {"decimate"});
-  r.add("POST", "/api/v1/identifications/{id}/approve", Role::kEngineer, [&lab](RequestContext& c) {
-    return ok(c, lab.approve(id_of(c, "identification"), c.caller));
-  });
-  r.add("POST", "/api/v1/identifications/{id}/abort", Role::kOperator, [&lab](RequestContext& c) {
-    return ok(c, lab.abort_identification(id_of(c, "identification")), status::accepted);
-  });
+Response start_identification(RouteDeps& d, RequestContext& c) {
+  return ok(c, d.lab.start_identification(body_of(c), c.caller), status::accepted);
+}
+Response list_identifications(RouteDeps& d, RequestContext& c) {
+  return ok(c, d.lab.views().identifications(api::parse_pagination(c.query), table_of(c)));
+}
+Response get_identification(RouteDeps& d, RequestContext& c) {
+  return ok(c, d.lab.views().identification(id_of(c, "identification")));
+}
+Response frf(RouteDeps& d, RequestContext& c) {
+  const auto decimate = c.query.integer("decimate", 1, 100000).value_or(1);
+  return ok(c, d.lab.views().frf(id_of(c, "identification"), static_cast<int>(decimate)));
+}
+Response approve(RouteDeps& d, RequestContext& c) {
+  return ok(c, d.lab.approve(id_of(c, "identification"), c.caller));
+}
+Response abort_identification(RouteDeps& d, RequestContext& c) {
+  return ok(c, d.lab.abort_identification(id_of(c, "identification")), status::accepted);
+}
 
-  // Runs
-  r.add("POST", "/api/v1/runs", Role::kOperator, [&lab](RequestContext& c) {
-    const json body = body_of(c);
-    return ok(c, lab.start_run(body, c.caller), status::accepted);
-  });
-  r.add("GET", "/api/v1/runs", Role::kViewer,
-        [&lab](RequestContext& c) {
-          const auto spec = c.query.integer("spec_id", 1, std::numeric_limits<std::int64_t>::max());
-          return ok(c, lab.views().runs(api::parse_pagination(c.query), spec, table_of(c)));
-        },
-        {"limit", "offset", "spec_id", "table"});
-  r.add("GET", "/api/v1/runs/{id}", Role::kViewer,
-        [&lab](RequestContext& c) { return ok(c, lab.views().run(id_of(c, "run"))); });
-  r.add("GET", "/api/v1/runs/{id}/signals", Role::kViewer,
-        [&lab](RequestContext& c) {
-          const auto id = id_of(c, "run");
-          const auto sq = api::parse_signal_query(c.query);
-          const auto set = lab.views().run_signals(id, sq.names);
-          if (sq.csv)
-            return text_response(c.req, status::ok, api::signals_to_csv(set, sq.names, sq.decimate),
-                                 "text/csv");
-          return ok(c, api::signals_to_json(set, sq.names, sq.decimate));
-        },
-        {"names", "decimate", "format"});
-  r.add("POST", "/api/v1/runs/{id}/abort", Role::kOperator, [&lab](RequestContext& c) {
-    return ok(c, lab.abort_run(id_of(c, "run")), status::accepted);
-  });
+Response start_run(RouteDeps& d, RequestContext& c) {
+  const json body = body_of(c);
+  return ok(c, d.lab.start_run(body, c.caller), status::accepted);
+}
+Response list_runs(RouteDeps& d, RequestContext& c) {
+  const auto spec = c.query.integer("spec_id", 1, std::numeric_limits<std::int64_t>::max());
+  return ok(c, d.lab.views().runs(api::parse_pagination(c.query), spec, table_of(c)));
+}
+Response get_run(RouteDeps& d, RequestContext& c) {
+  return ok(c, d.lab.views().run(id_of(c, "run")));
+}
+Response run_signals(RouteDeps& d, RequestContext& c) {
+  const auto id = id_of(c, "run");
+  const auto sq = api::parse_signal_query(c.query);
+  const auto set = d.lab.views().run_signals(id, sq.names);
+  if (sq.csv)
+    return text_response(c.req, status::ok, api::signals_to_csv(set, sq.names, sq.decimate),
+                         "text/csv");
+  return ok(c, api::signals_to_json(set, sq.names, sq.decimate));
+}
+Response abort_run(RouteDeps& d, RequestContext& c) {
+  return ok(c, d.lab.abort_run(id_of(c, "run")), status::accepted);
+}
+
+constexpr std::array<RouteDef, 25> kRoutes{{
+    {"GET", "/api/v1/health", Role::kNone, health},
+    {"GET", "/api/v1/openapi.json", Role::kNone, openapi},
+    {"GET", "/api/v1/whoami", Role::kViewer, whoami},
+    {"GET", "/metrics", Role::kViewer, metrics},
+    // Table
+    {"GET", "/api/v1/table", Role::kViewer, table},
+    {"POST", "/api/v1/table/reset", Role::kOperator, reset_table},
+    // Specs
+    {"POST", "/api/v1/specs", Role::kOperator, create_spec},
+    {"GET", "/api/v1/specs", Role::kViewer, list_specs, {"limit", "offset", "table"}},
+    {"GET", "/api/v1/specs/{id}", Role::kViewer, get_spec},
+    {"GET",
+     "/api/v1/specs/{id}/prediction",
+     Role::kViewer,
+     spec_prediction,
+     {"identification_id", "level_db"}},
+    {"DELETE", "/api/v1/specs/{id}", Role::kOperator, delete_spec},
+    // Identifications
+    {"POST", "/api/v1/identifications", Role::kOperator, start_identification},
+    {"GET",
+     "/api/v1/identifications",
+     Role::kViewer,
+     list_identifications,
+     {"limit", "offset", "table"}},
+    {"GET", "/api/v1/identifications/{id}", Role::kViewer, get_identification},
+    {"GET", "/api/v1/identifications/{id}/frf", Role::kViewer, frf, {"decimate"}},
+    {"POST", "/api/v1/identifications/{id}/approve", Role::kEngineer, approve},
+    {"POST", "/api/v1/identifications/{id}/abort", Role::kOperator, abort_identification},
+    // Runs
+    {"POST", "/api/v1/runs", Role::kOperator, start_run},
+    {"GET", "/api/v1/runs", Role::kViewer, list_runs, {"limit", "offset", "spec_id", "table"}},
+    {"GET", "/api/v1/runs/{id}", Role::kViewer, get_run},
+    {"GET",
+     "/api/v1/runs/{id}/signals",
+     Role::kViewer,
+     run_signals,
+     {"names", "decimate", "format"}},
+    {"POST", "/api/v1/runs/{id}/abort", Role::kOperator, abort_run},
+    // Tokens (server/http/token_routes)
+    {"GET", "/api/v1/tokens", Role::kEngineer, list_tokens, {"limit", "offset"}},
+    {"GET", "/api/v1/tokens/{id}", Role::kEngineer, get_token},
+    {"DELETE", "/api/v1/tokens/{id}", Role::kEngineer, revoke_token},
+}};
+
+}  // namespace
+
+std::span<const RouteDef> route_table() { return kRoutes; }
+
+void register_routes(Router& r, lab::Lab& lab, RequestMetrics& metrics, std::size_t,
+                     storage::Archive& archive, TokenAdmin& tokens) {
+  exporting::register_archive_routes(r, archive);
+  // The router keeps the handlers for the service's lifetime, as it does lab and metrics.
+  auto deps = std::make_shared<RouteDeps>(RouteDeps{lab, metrics, archive, tokens});
+  for (const RouteDef& def : kRoutes) {
+    std::vector<std::string_view> query;
+    for (auto q : def.query)
+      if (!q.empty()) query.push_back(q);
+    r.add(
+        std::string(def.method), std::string(def.path), def.min_role,
+        [deps, h = def.handler](RequestContext& c) { return h(*deps, c); }, query);
+  }
 }
 
 }  // namespace shakelab::server::http

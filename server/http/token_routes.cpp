@@ -24,26 +24,22 @@ Response ok(const RequestContext& c, const json& j) {
 
 }  // namespace
 
-void register_token_routes(Router& r, TokenAdmin& tokens) {
-  r.add("GET", "/api/v1/tokens", Role::kEngineer,
-        [&tokens](RequestContext& c) {
-          const auto page = api::parse_pagination(c.query);
-          const auto all = tokens.list();
-          json items = json::array();
-          const auto first =
-              std::min<std::size_t>(all.size(), static_cast<std::size_t>(page.offset));
-          for (std::size_t i = first; i < all.size() && items.size() < std::size_t(page.limit); ++i)
-            items.push_back(view(all[i]));
-          return ok(
-              c, api::list_to_json(std::move(items), static_cast<std::int64_t>(all.size()), page));
-        },
-        {"limit", "offset"});
-  r.add("GET", "/api/v1/tokens/{id}", Role::kEngineer, [&tokens](RequestContext& c) {
-    return ok(c, view(tokens.get(api::parse_id(c.params.at("id"), "token"))));
-  });
-  r.add("DELETE", "/api/v1/tokens/{id}", Role::kEngineer, [&tokens](RequestContext& c) {
-    return ok(c, view(tokens.revoke(api::parse_id(c.params.at("id"), "token"))));
-  });
+Response list_tokens(RouteDeps& d, RequestContext& c) {
+  const auto page = api::parse_pagination(c.query);
+  const auto all = d.tokens.list();
+  json items = json::array();
+  const auto first = std::min<std::size_t>(all.size(), static_cast<std::size_t>(page.offset));
+  for (std::size_t i = first; i < all.size() && items.size() < std::size_t(page.limit); ++i)
+    items.push_back(view(all[i]));
+  return ok(c, api::list_to_json(std::move(items), static_cast<std::int64_t>(all.size()), page));
+}
+
+Response get_token(RouteDeps& d, RequestContext& c) {
+  return ok(c, view(d.tokens.get(api::parse_id(c.params.at("id"), "token"))));
+}
+
+Response revoke_token(RouteDeps& d, RequestContext& c) {
+  return ok(c, view(d.tokens.revoke(api::parse_id(c.params.at("id"), "token"))));
 }
 
 }  // namespace shakelab::server::http

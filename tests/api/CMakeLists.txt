@@ -4,5 +4,5 @@ foreach(t problem json_body spec_validation spec_roundtrip at2 identification_re
           run_request mapping openapi utf8 query media_type conditioning)
   shakelab_gtest(test_api_${t} SOURCES test_${t}.cpp LIBS shakelab_api LABELS api)
   target_compile_definitions(test_api_${t} PRIVATE
-    SHAKELAB_TEST_DATA_DIR="${API_TEST_DATA_DIR}")
+    SHAKELAB_TEST_DATA_DIR="${API_TEST_DATA_DIR}" SHAKELAB_VERSION="${PROJECT_VERSION}")
 endforeach()

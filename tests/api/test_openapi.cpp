@@ -1,6 +1,7 @@
-// The OpenAPI document: valid 3.0.3 shape, every route documented with responses, schemas'
-// examples accepted by the parsers, and the schemas' required fields equal to what the parsers
-// require (removing each required field is a 422 naming it; removing each optional one is not).
+// The OpenAPI document (api/openapi.json, embedded): valid 3.1 shape, every route documented
+// with responses, schemas' examples accepted by the parsers, and the schemas' required fields
+// equal to what the parsers require (removing each required field is a 422 naming it; removing
+// each optional one is not).
 #include <algorithm>
 #include <set>
 
@@ -23,8 +24,9 @@ const json& schema(const std::string& name) {
 
 TEST(OpenApi, DocumentShape) {
   const json& doc = openapi_document();
-  EXPECT_EQ(doc.at("openapi"), "3.0.3");
+  EXPECT_EQ(doc.at("openapi"), "3.1.0");
   EXPECT_TRUE(doc.at("info").contains("title"));
+  EXPECT_EQ(doc.at("info").at("version"), SHAKELAB_VERSION);  // the project's, not the file's
   EXPECT_EQ(doc.at("components").at("securitySchemes").at("bearerAuth").at("scheme"), "bearer");
   // Serialises and parses back (what the server sends).
   EXPECT_EQ(json::parse(doc.dump()), doc);
@@ -88,9 +90,9 @@ TEST(OpenApi, EveryContractRouteIsDocumentedWithResponses) {
       EXPECT_EQ(op.at("parameters")[0].at("name"), "id");
     }
   }
-  EXPECT_EQ(
-      openapi_document()["paths"]["/api/v1/identifications/{id}/approve"]["post"]["x-min-role"],
-      "engineer");
+  EXPECT_EQ(documented_role("POST", "/api/v1/identifications/{id}/approve"), "engineer");
+  EXPECT_EQ(documented_role("GET", "/api/v1/health"), "none");
+  EXPECT_EQ(documented_role("PUT", "/api/v1/health"), "");
 }
 
 TEST(OpenApi, AllRefsResolve) {
@@ -100,7 +102,6 @@ TEST(OpenApi, AllRefsResolve) {
         const std::string r = j.at("$ref");
         ASSERT_EQ(r.rfind("#/components/schemas/", 0), 0u) << r;
         EXPECT_TRUE(openapi_document().at("components").at("schemas").contains(r.substr(21))) << r;
-        EXPECT_EQ(j.size(), 1u) << "siblings of $ref are ignored in OpenAPI 3.0: " << j.dump();
       }
       for (const auto& [_, v] : j.items()) walk(v);
     } else if (j.is_array()) {
@@ -215,7 +216,7 @@ TEST(OpenApi, BoundsInSchemaMatchParser) {
   EXPECT_EQ(spec.at("level_db").at("maximum"), 12);
   const auto& classical = schema("ClassicalController").at("properties");
   EXPECT_EQ(classical.at("iterations").at("maximum"), 20);
-  EXPECT_EQ(classical.at("gain").at("maximum"), 2);
+  EXPECT_EQ(classical.at("gain").at("exclusiveMaximum"), 2);  // 2 diverges
 }
 
 }  // namespace

@@ -17,8 +17,13 @@ from pathlib import Path
 import pytest
 import requests
 
+import contract
+
 REPO = Path(__file__).resolve().parents[2]
 DATA = REPO / "tests" / "data"
+
+# Every response of the suite is checked against the OpenAPI document (contract.py).
+contract.install()
 
 # Small jobs keep the suite fast: a 4 x 5 s identification takes about 1.5 s in fast pace.
 SMALL_IDENT = {"blocks": 4, "block_duration_s": 5, "band_hz": [0.1, 100], "amplitude_v": 0.02,

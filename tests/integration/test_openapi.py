@@ -1,6 +1,10 @@
-"""The OpenAPI document parses, is 3.x, and documents exactly the routes the server serves."""
+"""The OpenAPI document parses, is 3.1, is the checked-in api/openapi.json, and documents exactly
+the routes the server serves."""
 
+import json
 import re
+
+import jsonschema
 
 import pytest
 import requests
@@ -36,15 +40,22 @@ def test_document_is_openapi_3(doc):
         assert name in doc["components"]["schemas"], name
 
 
-def test_routes_in_source_equal_documented_routes(doc):
-    src = "".join(f.read_text() for f in (REPO / "server" / "http").glob("*routes.cpp")) + \
-        (REPO / "server" / "export" / "archive_routes.cpp").read_text()
-    in_source = set(re.findall(r'r\.add\(\s*"([A-Z]+)",\s*"([^"]+)"', src))
-    assert len(in_source) >= 15  # the regex really found the route table
-    # The telemetry WebSocket is not in the route table (it is an upgrade in the listener) but
-    # is a documented GET.
-    assert documented(doc) - in_source == {("GET", "/api/v1/telemetry")}
-    assert in_source - documented(doc) == set()
+def test_served_document_is_the_checked_in_one_with_the_project_version(doc):
+    # api/openapi.json is the contract's one source; the server embeds it at build. The route
+    # table is checked against it in C++ (tests/server/test_route_table.cpp), every response of
+    # this suite against its schemas (contract.py).
+    source = json.loads((REPO / "api" / "openapi.json").read_text())
+    version = re.search(r"project\(shakelab VERSION ([0-9.]+)",
+                        (REPO / "CMakeLists.txt").read_text()).group(1)
+    assert doc["openapi"] == "3.1.0"
+    assert doc["info"]["version"] == version
+    source["info"]["version"] = version
+    assert doc == source
+
+
+def test_every_schema_is_valid_json_schema_2020_12(doc):
+    for name, schema in doc["components"]["schemas"].items():
+        jsonschema.Draft202012Validator.check_schema(schema)
 
 
 def test_every_documented_operation_is_served(lab, doc):
