@@ -7,6 +7,7 @@
 // JSON; and no answer carries a byte of a file outside the web root.
 #include <unistd.h>
 
+#include <cctype>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
@@ -76,7 +77,32 @@ bool is_json(std::string_view ct) {
   return ct.rfind("application/json", 0) == 0 || ct.rfind("application/problem+json", 0) == 0;
 }
 
-void check_answer(const server::http::Response& res) {
+// The input with every `%XX` decoded, so that a secret the request itself spells (and the
+// answer may echo, e.g. in a 404's path) is not taken for a leak.
+std::string percent_decoded(std::string_view in) {
+  std::string out;
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    if (in[i] == '%' && i + 2 < in.size() && std::isxdigit(static_cast<unsigned char>(in[i + 1])) &&
+        std::isxdigit(static_cast<unsigned char>(in[i + 2]))) {
+      out += static_cast<char>(std::stoi(std::string(in.substr(i + 1, 2)), nullptr, 16));
+      i += 2;
+    } else {
+      out += in[i];
+    }
+  }
+  return out;
+}
+
+// What the request itself says, apart from its own bearer token.
+std::string request_text(std::string_view in) {
+  std::string text(in);
+  const std::string bearer = std::string("Bearer ") + kToken;
+  for (auto p = text.find(bearer); p != std::string::npos; p = text.find(bearer))
+    text.erase(p, bearer.size());
+  return text + "\n" + percent_decoded(text);
+}
+
+void check_answer(const server::http::Response& res, const std::string& asked) {
   const unsigned status = res.result_int();
   FUZZ_CHECK(status >= 100 && status <= 599);
   std::string body = res.body();
@@ -97,8 +123,9 @@ void check_answer(const server::http::Response& res) {
     const auto j = nlohmann::json::parse(body);  // throws (a finding) on anything but JSON
     if (status >= 400) FUZZ_CHECK(j.at("status") == status);
   }
+  // No file from outside the web root (passwd, the archive) and never the token.
   for (const char* secret : {"root:x:0:0", "SQLite format 3", kToken})
-    FUZZ_CHECK(body.find(secret) == std::string::npos);
+    if (asked.find(secret) == std::string::npos) FUZZ_CHECK(body.find(secret) == std::string::npos);
 }
 
 }  // namespace
@@ -131,6 +158,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   auto req = parser.release();
   if (boost::beast::websocket::is_upgrade(req)) return 0;  // needs a socket
-  check_answer(harness->service->router().handle(req, "fuzz"));
+  check_answer(harness->service->router().handle(req, "fuzz"),
+               request_text({reinterpret_cast<const char*>(data), size}));
   return 0;
 }

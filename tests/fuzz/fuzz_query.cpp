@@ -13,6 +13,17 @@
 
 using namespace shakelab;
 
+namespace {
+
+// RFC 9110 5.6.2: token = 1*tchar, with no upper-case letter left.
+bool is_lower_token(std::string_view t) {
+  static constexpr std::string_view kTchar =
+      "!#$%&'*+-.^_`|~0123456789abcdefghijklmnopqrstuvwxyz";
+  return !t.empty() && t.find_first_not_of(kTchar) == std::string_view::npos;
+}
+
+}  // namespace
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view in(reinterpret_cast<const char*>(data), size);
   // UTF-8: repair always yields valid text, and leaves valid text alone.
@@ -21,7 +32,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (api::is_valid_utf8(in)) FUZZ_CHECK(fixed == in);
   FUZZ_CHECK(api::is_valid_utf8(api::printable(in, 64)));
   FUZZ_CHECK(api::printable(in, 64).size() <= 64 + 3);
-  (void)api::is_json_media_type(in);
+  // Content-Type: a parsed media type is made of RFC 9110 tokens, lower-cased where the RFC
+  // says case does not matter; is_json_media_type agrees with the parse.
+  const auto media = api::parse_media_type(in);
+  if (media) {
+    for (const std::string* t : {&media->type, &media->subtype}) FUZZ_CHECK(is_lower_token(*t));
+    for (const auto& [name, value] : media->parameters) FUZZ_CHECK(is_lower_token(name));
+  }
+  if (api::is_json_media_type(in)) {
+    FUZZ_CHECK(media && media->type == "application");
+    FUZZ_CHECK(media->subtype == "json" ||
+               (media->subtype.size() > 5 && media->subtype.ends_with("+json")));
+  }
   try {
     (void)api::parse_id(in, "run");
   } catch (const api::ApiError& e) {
