@@ -1,17 +1,27 @@
 #pragma once
 /// @file Requests by route and status, for /metrics.
+#include <algorithm>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <utility>
 
 namespace shakelab::server::http {
 
 class RequestMetrics {
  public:
+  /// `route` is a route pattern, "(static)" or "(unmatched)"; a method other than the standard
+  /// ones is counted as "other": any token is a method to the HTTP parser, and one series per
+  /// invented method would let anonymous clients grow the table and /metrics without bound
+  /// (found by the http fuzz target).
   void count(const std::string& method, const std::string& route, unsigned status) {
+    static constexpr std::string_view kKnown[] = {"GET",    "HEAD",  "POST",   "PUT",
+                                                  "DELETE", "PATCH", "OPTIONS"};
+    const bool known = std::find(std::begin(kKnown), std::end(kKnown), method) != std::end(kKnown);
     std::lock_guard lk(mu_);
-    ++counts_[{method + " " + route, status}];
+    ++counts_[{(known ? method : std::string("other")) + " " + route, status}];
   }
   std::string text() const {
     std::string o =

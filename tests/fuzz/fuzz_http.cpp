@@ -42,6 +42,9 @@ struct Harness {
   fs::path dir;
   std::unique_ptr<server::Service> service;
   int inputs = 0;
+  // Everything the requests to this service have said (apart from their own token): the
+  // archive keeps it (a spec's name), so a later answer may repeat it without leaking.
+  std::string asked;
 
   void restart() {
     service.reset();
@@ -64,6 +67,7 @@ struct Harness {
     service = std::make_unique<server::Service>(cfg);
     service->start(server::StartMode::kInProcess);
     inputs = 0;
+    asked.clear();
   }
   ~Harness() {
     service.reset();
@@ -93,10 +97,11 @@ std::string percent_decoded(std::string_view in) {
   return out;
 }
 
-// What the request itself says, apart from its own bearer token.
+// What the request itself says, apart from its own Authorization header (a body or a path
+// may spell the token too, and an answer may echo them).
 std::string request_text(std::string_view in) {
   std::string text(in);
-  const std::string bearer = std::string("Bearer ") + kToken;
+  const std::string bearer = std::string("Authorization: Bearer ") + kToken;
   for (auto p = text.find(bearer); p != std::string::npos; p = text.find(bearer))
     text.erase(p, bearer.size());
   return text + "\n" + percent_decoded(text);
@@ -158,7 +163,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   auto req = parser.release();
   if (boost::beast::websocket::is_upgrade(req)) return 0;  // needs a socket
-  check_answer(harness->service->router().handle(req, "fuzz"),
-               request_text({reinterpret_cast<const char*>(data), size}));
+  harness->asked += request_text({reinterpret_cast<const char*>(data), size});
+  check_answer(harness->service->router().handle(req, "fuzz"), harness->asked);
   return 0;
 }

@@ -6,6 +6,7 @@
 
 #include "api/problem.hpp"
 #include "api/utf8.hpp"
+#include "server/http/request_metrics.hpp"
 #include "server/http/router.hpp"
 
 namespace shakelab::server::http {
@@ -158,6 +159,25 @@ TEST(Router, HeadDropsTheBody) {
   const auto res = r.handle(make(bhttp::verb::head, "/api/v1/things/3", "view"), "");
   EXPECT_EQ(res.result_int(), 200u);
   EXPECT_TRUE(res.body().empty());
+}
+
+// Found by the http fuzz target: any token is a method to the HTTP parser, and each invented
+// one added a series to /metrics for good (an unbounded table, fed without a token).
+TEST(RequestMetrics, InventedMethodsShareOneSeries) {
+  RequestMetrics m;
+  for (int i = 0; i < 1000; ++i) {
+    std::string method = "INVENTED";
+    method += std::to_string(i);
+    m.count(method, "(unmatched)", 404);
+  }
+  m.count("GET", "/api/v1/table", 200);
+  const std::string text = m.text();
+  EXPECT_NE(text.find("method=\"other\",route=\"(unmatched)\",status=\"404\"} 1000"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("method=\"GET\",route=\"/api/v1/table\",status=\"200\"} 1"),
+            std::string::npos);
+  EXPECT_EQ(text.find("INVENTED"), std::string::npos);
 }
 
 }  // namespace
