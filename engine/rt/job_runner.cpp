@@ -141,13 +141,14 @@ JobRunner::Sense JobRunner::sense(const io::Plant& plant) noexcept {
   s.failed = InterlockChecker::unusable(s.m);
   // Before a trip, a failure seen now is this cycle's trip: its stop mode decides already
   // what the estimate may use. After it, the stop's mode does.
-  const StopMode mode = phase_ == CyclePhase::kTracking || job_ == nullptr
-                            ? (s.failed.tripped() && job_ != nullptr
-                                   ? mode_for(s.failed, *job_, s.m)
-                                   : StopMode::kWithReference)
-                            : job_->abort.mode;
+  const StopMode mode =
+      phase_ == CyclePhase::kTracking || job_ == nullptr
+          ? (s.failed.tripped() && job_ != nullptr ? mode_for(s.failed, *job_, s.m)
+                                                   : StopMode::kWithReference)
+          : job_->abort.mode;
   const io::Measurements& m = s.m;
-  const bool x_ok = std::isfinite(m.x_m) && mode != StopMode::kNoPosition && mode != StopMode::kNull;
+  const bool x_ok =
+      std::isfinite(m.x_m) && mode != StopMode::kNoPosition && mode != StopMode::kNull;
   const bool a_ok =
       std::isfinite(m.a_m_s2) && mode != StopMode::kNoAcceleration && mode != StopMode::kNull;
   // Without the accelerometer the chamber pressures stand in for it (rigid table, a = F/M).
@@ -191,8 +192,8 @@ double JobRunner::track(const Sense& s, int overrun_streak, CycleReport& report,
   if (j.has_reference_motion) {
     // The braking curve of a stop as it would be planned now: the drift stopped, plus what
     // the fading reference still moves the table (see begin_stop).
-    const double end = braking_stop_position_m(j.limits, s.m.x_m - sp.d_ref_m,
-                                               s.fb.v_m_s - sp.v_ref_m_s);
+    const double end =
+        braking_stop_position_m(j.limits, s.m.x_m - sp.d_ref_m, s.fb.v_m_s - sp.v_ref_m_s);
     double lo = 0.0, hi = 0.0;
     j.reference_excursion(n, fade_cycles_, lo, hi);
     in.stop_range_given = true;
@@ -211,7 +212,11 @@ double JobRunner::track(const Sense& s, int overrun_streak, CycleReport& report,
       j.status = JobStatus::kCompleted;
       phase_ = CyclePhase::kDone;
     }
-    return u_ctrl;
+    // A held reading (an I/O link that missed this cycle's) says nothing new about the
+    // table: the loop closed on it would answer a frozen plant (the pressure-rate term alone
+    // stepped the command 2 V at the onset of a loss). Hold the command instead, up to
+    // max_missed cycles; the controller still steps, so its state keeps time.
+    return s.m.stale_cycles > 0 ? last_u_ : u_ctrl;
   }
   report.tripped_now = true;
   Sense now = s;
@@ -235,12 +240,12 @@ void JobRunner::begin_stop(const Trip& trip, Sense& s, const control::Setpoint& 
   info.t_s = s.m.t_s;
   info.at_sample = j.samples_executed - 1;
   info.mode = mode_for(trip, j, s.m);
-  info.actuation =
-      info.mode == StopMode::kWithReference ? j.stop_actuation : StopActuation::kValve;
+  info.actuation = info.mode == StopMode::kWithReference ? j.stop_actuation : StopActuation::kValve;
   phase_cycles_ = rest_cycles_ = 0;
   fade_index_ = info.at_sample;
   if (info.mode == StopMode::kNull) {
     null_from_v_ = last_u_;  // nothing to close a loop on: the last sane command to null
+    plan_null(s);
     phase_ = CyclePhase::kSensorNull;
     return;
   }
@@ -334,6 +339,7 @@ double JobRunner::stop(const Sense& s, double& aref) noexcept {
     if (j.abort.mode == StopMode::kNoPosition) {
       // Nowhere to centre to: hold the valve towards null, the table stays where it stopped.
       null_from_v_ = u;
+      plan_null(s);
       phase_ = CyclePhase::kSensorNull;
       phase_cycles_ = 0;
     } else {
@@ -386,6 +392,35 @@ double JobRunner::centre(const Sense& s, double& aref) noexcept {
     phase_ = CyclePhase::kDone;
   }
   return u;
+}
+
+void JobRunner::plan_null(const Sense& s) noexcept {
+  Job& j = *job_;
+  AbortInfo& info = j.abort;
+  // A cosine ramp of the command from u0 to null over T decelerates the no-load valve's
+  // table (v = Kq u) at up to pi Kq |u0| / (2 T) and moves it Kq |u0| T / 2 further: as long
+  // as the stop limit asks, never shorter than sensor_null_ramp_s, and never further than the
+  // stroke left in the direction of motion from the last position known (none known: the
+  // shortest ramp). Where the stroke allows no ramp that gentle, the run says so.
+  const double kq = j.stop_model.valve_velocity_gain_m_s_v;
+  const double speed = kq * std::abs(null_from_v_);
+  const double a_lim = j.limits.stop_accel_limit_m_s2;
+  const double t_min = j.stop.sensor_null_ramp_s;
+  const double t_gentle = a_lim > 0.0 ? std::numbers::pi * speed / (2.0 * a_lim) : t_min;
+  double t_room = t_min;
+  if (std::isfinite(s.fb.x_m) && speed > 0.0) {
+    const double ahead =
+        std::signbit(null_from_v_) ? s.fb.x_m + j.end_stop_m : j.end_stop_m - s.fb.x_m;
+    const double room = std::max(0.0, ahead - j.limits.stop_margin_m);
+    t_room = std::clamp(2.0 * room / speed, t_min, j.stop.max_stop_s);
+  }
+  const double t = std::clamp(t_gentle, t_min, t_room);
+  null_cycles_ = cycles_of(t, dt_s_);
+  if (info.mode != StopMode::kNull) return;  // the ramp follows a planned stop: its figures stand
+  info.planned_duration_s = t;
+  info.planned_decel_m_s2 = std::numbers::pi * speed / (2.0 * t);
+  info.fit = t_gentle > t_room && info.planned_decel_m_s2 > a_lim ? StopFit::kAboveLimit
+                                                                  : StopFit::kPreferred;
 }
 
 double JobRunner::null_valve(const Sense& s) noexcept {

@@ -75,6 +75,7 @@ class JobRunner {
   [[nodiscard]] double stop(const Sense& s, double& aref) noexcept;
   [[nodiscard]] double centre(const Sense& s, double& aref) noexcept;
   [[nodiscard]] double null_valve(const Sense& s) noexcept;
+  void plan_null(const Sense& s) noexcept;  // sizes the null ramp (and says how it fitted)
   /// The stop's command towards `target` (plan `ff` + faded reference `ref`), through the
   /// job's controller (kWithReference) or the valve law.
   [[nodiscard]] double stop_command(const Sense& s, const MotionPoint& ff,

@@ -161,17 +161,21 @@ inline void expect_io_stop(RealtimeRig& rig, const rt::Job& job, bool unit_alive
     ASSERT_LE(std::abs(r.u[i]), std::abs(r.u[job.samples_executed - 1]) + 0.5) << i;
   }
   EXPECT_LT(max_abs_finite(r.x, r.samples), kStroke);
-  // What the specimen felt: the stop's acceleration where the link still brought readings.
+  // What the specimen felt: in a null stop (nothing left to close a loop on) the table still
+  // carries the test's own vibration as the valve ramps to null, so the stop is judged as the
+  // issue judges a shock: never above the stop limit or the test's own peak, whichever is
+  // higher, and never at the valve's limit. (A loop closed on held readings through a short
+  // loss drove the command from 0.74 V to 3.7 V in 5 ms and the stop to 11.2 m/s^2.)
   const auto stop = jobs::stop_metrics(job, plant::PlantParams{}.dt_s);
   ASSERT_TRUE(stop.has_value());
-  std::printf("io stop: mode %s, plan %.2f m/s^2, stop accel %.2f m/s^2 measured, peak |a| %.2f, "
-              "valve saturated %.4f s, %.3f s\n",
-              rt::to_string(stop->mode), stop->planned_decel_m_s2, stop->peak_stop_accel_m_s2,
-              stop->peak_accel_m_s2, stop->valve_saturated_s, stop->duration_s);
-  // Not yet bounded by stop_accel_limit_m_s2 (a known defect, in the closing note of issue
-  // 14): through a loss shorter than max_missed the controller closes its loop on the held
-  // readings, so its command drifts (0.74 V to 3.7 V in the 5 ms before the burst test's trip)
-  // and the null ramp that follows starts from there; the figures above say what it gave.
+  const double test_peak = max_abs_finite(r.a, job.samples_executed);
+  std::printf("io stop: mode %s, plan %.2f m/s^2 over %.3f s, stop accel %.2f m/s^2 measured "
+              "(test's own peak %.2f), valve saturated %.4f s, %.3f s\n",
+              rt::to_string(stop->mode), stop->planned_decel_m_s2, job.abort.planned_duration_s,
+              stop->peak_stop_accel_m_s2, test_peak, stop->valve_saturated_s, stop->duration_s);
+  if (std::isfinite(stop->peak_stop_accel_m_s2) && !stop->above_limit)
+    EXPECT_LE(stop->peak_stop_accel_m_s2, std::max(job.limits.stop_accel_limit_m_s2, test_peak));
+  EXPECT_LE(stop->planned_decel_m_s2, job.limits.stop_accel_limit_m_s2);
   EXPECT_EQ(stop->valve_saturated_s, 0.0);
   bool trip_event = false;
   for (const auto& e : rig.events()) {
