@@ -71,11 +71,22 @@ def test_slowloris_and_idle_connections_do_not_starve_the_server(make_server):
 
 def test_connection_cap_refuses_with_503(make_server):
     s = make_server(config={"server": {"max_connections": 16}})
-    held = open_sockets(s.port, 16)
-    for k in held:  # make sure each is accepted before counting on the next refusal
-        k.sendall(b"GET /api/v1/health HTTP/1.1\r\nHost: x\r\n\r\n")
-        k.settimeout(10)
-        assert k.recv(4096).startswith(b"HTTP/1.1 200")
+    held = []
+    for _ in range(16):  # make sure each is accepted before counting on the next refusal
+        for attempt in range(20):
+            k = socket.create_connection(("127.0.0.1", s.port), timeout=10)
+            k.sendall(b"GET /api/v1/health HTTP/1.1\r\nHost: x\r\n\r\n")
+            reply = k.recv(4096)
+            if reply.startswith(b"HTTP/1.1 200"):
+                break
+            # The start-up probe's connection may not be closed on the server's side yet (seen
+            # once under load): it still counts against the cap for a moment.
+            assert reply.startswith(b"HTTP/1.1 503"), reply
+            k.close()
+            time.sleep(0.1)
+        else:
+            raise AssertionError("16 connections were never accepted")
+        held.append(k)
     a = send_raw(s.port, request_bytes(target=b"/api/v1/health"))
     p = check_refusal(a, {503})
     assert "max_connections" in p["detail"]
