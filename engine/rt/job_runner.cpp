@@ -407,12 +407,18 @@ void JobRunner::plan_null(const Sense& s) noexcept {
   const double a_lim = j.limits.stop_accel_limit_m_s2;
   const double t_min = j.stop.sensor_null_ramp_s;
   const double t_gentle = a_lim > 0.0 ? std::numbers::pi * speed / (2.0 * a_lim) : t_min;
+  // The recording is sized (Job::max_cycles) for a stop phase of max_stop_s, then
+  // centering_timeout_s + 2 sensor_null_ramp_s: a ramp after a stop phase, with its damping
+  // tail as long again, must fit what centering would have had.
+  const double t_cap = info.mode == StopMode::kNull
+                           ? j.stop.max_stop_s
+                           : std::min(j.stop.max_stop_s, t_min + 0.5 * j.stop.centering_timeout_s);
   double t_room = t_min;
   if (std::isfinite(s.fb.x_m) && speed > 0.0) {
     const double ahead =
         std::signbit(null_from_v_) ? s.fb.x_m + j.end_stop_m : j.end_stop_m - s.fb.x_m;
     const double room = std::max(0.0, ahead - j.limits.stop_margin_m);
-    t_room = std::clamp(2.0 * room / speed, t_min, j.stop.max_stop_s);
+    t_room = std::clamp(2.0 * room / speed, t_min, std::max(t_min, t_cap));
   }
   const double t = std::clamp(t_gentle, t_min, t_room);
   null_cycles_ = cycles_of(t, dt_s_);
