@@ -138,13 +138,13 @@ def wait_moving(server, plant_s, run_id=None, timeout_s=30.0):
 
 
 def skip_if_stalled(server, run, max_missed=50):
-    """Nobody injects faults in the tests that call this: a link silent for twice max_missed
-    on loopback, or a unit whose watchdog saw no command in time, is the machine descheduling
+    """Nobody injects faults in the tests that call this: a link silent for max_missed cycles
+    on loopback (5 ms; seen in a clean clone's suite with other tests on both cores), or a unit whose watchdog saw no command in time, is the machine descheduling
     the loop or the unit (seen at load 10-20 on 2 cores, the real-time threads throttled). The
     io stop was the right answer; the skip message says how long the stall was. On an
     unloaded machine (CI) the run goes on."""
     link = server.get("/api/v1/table").json()["loop"]["io"]
-    stalled = (link["longest_missed_burst"] > 2 * max_missed
+    stalled = (link["longest_missed_burst"] >= max_missed
                or "stopped following commands" in (run.get("abort_detail") or ""))
     if run["status"] == "aborted" and run["abort_reason"] == "io" and stalled:
         pytest.skip(f"the machine stalled the link {link['longest_missed_burst'] / 10:.1f} ms: "
