@@ -22,8 +22,14 @@ const char* to_string(sysid::Estimator estimator) {
       return "h2";
     case sysid::Estimator::kHv:
       return "hv";
+    case sysid::Estimator::kAuto:
+      return "auto";
   }
   return "?";
+}
+
+const char* to_string(sysid::ExcitationKind excitation) {
+  return excitation == sysid::ExcitationKind::kFlat ? "flat" : "shaped";
 }
 
 SimulationOptions parse_simulation(const json& body, const std::string& p) {
@@ -46,7 +52,8 @@ IdentificationRequest parse_identification_request(const json& body,
   }
   reject_unknown_keys(body, "",
                       {"blocks", "block_duration_s", "band_hz", "amplitude_v", "estimator",
-                       "duty_cycle", "coherence_floor", "seed", "simulation"});
+                       "duty_cycle", "coherence_floor", "seed", "simulation", "excitation",
+                       "shaped_corner_hz", "rest_duration_s", "auto_h1_bias_threshold"});
   IdentificationRequest req;
   auto& s = req.settings;
   s = defaults;
@@ -87,9 +94,33 @@ IdentificationRequest parse_identification_request(const json& body,
     fail("/amplitude_v", "/amplitude_v = " + fmt_num(s.amplitude_v) + " V must be in (0, " +
                              fmt_num(limits.max_amplitude_v) + "]");
   }
-  const std::string est = one_of(body, "/estimator", {"h1", "h2", "hv"}, to_string(s.estimator));
-  s.estimator = est == "h1" ? sysid::Estimator::kH1
-                            : (est == "h2" ? sysid::Estimator::kH2 : sysid::Estimator::kHv);
+  const std::string est =
+      one_of(body, "/estimator", {"h1", "h2", "hv", "auto"}, to_string(s.estimator));
+  s.estimator = est == "h1"   ? sysid::Estimator::kH1
+                : est == "h2" ? sysid::Estimator::kH2
+                : est == "hv" ? sysid::Estimator::kHv
+                              : sysid::Estimator::kAuto;
+  const std::string exc = one_of(body, "/excitation", {"flat", "shaped"}, to_string(s.excitation));
+  s.excitation = exc == "flat" ? sysid::ExcitationKind::kFlat : sysid::ExcitationKind::kShaped;
+  s.shaped_corner_hz = value_or<double>(body, "/shaped_corner_hz", s.shaped_corner_hz);
+  if (!(s.shaped_corner_hz > 0.0) || !(s.shaped_corner_hz < nyquist)) {
+    fail("/shaped_corner_hz", "/shaped_corner_hz = " + fmt_num(s.shaped_corner_hz) +
+                                  " Hz must be in (0, " + fmt_num(nyquist) + ")");
+  }
+  s.rest_duration_s = value_or<double>(body, "/rest_duration_s", s.rest_duration_s);
+  if (!(s.rest_duration_s >= 0.0) || s.rest_duration_s > limits.max_rest_duration_s ||
+      (s.rest_duration_s > 0.0 && s.rest_duration_s < 64.0 * limits.dt_s)) {
+    fail("/rest_duration_s", "/rest_duration_s = " + fmt_num(s.rest_duration_s) +
+                                 " s must be 0 (no noise floor) or in [" +
+                                 fmt_num(64.0 * limits.dt_s) + ", " +
+                                 fmt_num(limits.max_rest_duration_s) + "]");
+  }
+  s.auto_h1_bias_threshold =
+      value_or<double>(body, "/auto_h1_bias_threshold", s.auto_h1_bias_threshold);
+  if (!(s.auto_h1_bias_threshold > 0.0) || s.auto_h1_bias_threshold > 1.0) {
+    fail("/auto_h1_bias_threshold",
+         "/auto_h1_bias_threshold = " + fmt_num(s.auto_h1_bias_threshold) + " must be in (0, 1]");
+  }
   s.duty_cycle = value_or<double>(body, "/duty_cycle", s.duty_cycle);
   if (!(s.duty_cycle > 0.0) || s.duty_cycle > 1.0) {
     fail("/duty_cycle", "/duty_cycle = " + fmt_num(s.duty_cycle) + " must be in (0, 1]");
@@ -135,6 +166,10 @@ json to_json(const IdentificationRequest& r) {
           {"duty_cycle", s.duty_cycle},
           {"coherence_floor", s.coherence_floor},
           {"seed", s.seed},
+          {"excitation", to_string(s.excitation)},
+          {"shaped_corner_hz", s.shaped_corner_hz},
+          {"rest_duration_s", s.rest_duration_s},
+          {"auto_h1_bias_threshold", s.auto_h1_bias_threshold},
           {"simulation", to_json(r.simulation)}};
 }
 

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "api/identification_request.hpp"
 #include "api/json_body.hpp"
 #include "api/problem.hpp"
 #include "api/spec.hpp"
@@ -140,6 +141,83 @@ json to_json(const sysid::HydraulicEstimate& h) {
           {"spool_time_constant_s", h.spool_time_constant_s}};
 }
 
+json quality_details_json(const sysid::IdentificationQuality& q) {
+  json bands = json::array();
+  for (const auto& b : q.bands) {
+    bands.push_back({{"band_hz", {b.lo_hz, b.hi_hz}},
+                     {"force_snr_db", b.force_snr_db},
+                     {"accel_snr_db", b.accel_snr_db},
+                     {"h1_bias", b.h1_bias},
+                     {"mean_coherence", b.mean_coherence},
+                     {"excitation_rms_v", b.excitation_rms_v}});
+  }
+  const auto& n = q.noise_floor;
+  json noise = nullptr;
+  if (n.measured) {
+    noise = {{"duration_s", n.duration_s},
+             {"accel_rms_m_s2", n.accel_rms_m_s2},
+             {"displacement_rms_m", n.displacement_rms_m},
+             {"p1_rms_pa", n.p1_rms_pa},
+             {"p2_rms_pa", n.p2_rms_pa},
+             {"spool_rms_m", n.spool_rms_m},
+             {"force_rms_n", n.force_rms_n}};
+  }
+  return {{"estimator", to_string(q.estimator_used)},
+          {"estimator_reason", q.estimator_reason},
+          {"hv_kappa", q.hv_kappa},
+          {"noise_floor", std::move(noise)},
+          {"bands", std::move(bands)},
+          {"excitation",
+           {{"kind", to_string(q.excitation)},
+            {"peak_v", q.excitation_peak_v},
+            {"rms_v", q.excitation_rms_v}}}};
+}
+
+void quality_details_from_json(const json& j, sysid::IdentificationQuality& q) {
+  if (!j.is_object()) return;
+  const std::string est = j.value("estimator", std::string("h1"));
+  q.estimator_used = est == "hv"   ? sysid::Estimator::kHv
+                     : est == "h2" ? sysid::Estimator::kH2
+                                   : sysid::Estimator::kH1;
+  q.estimator_reason = j.value("estimator_reason", std::string());
+  q.hv_kappa = j.value("hv_kappa", 0.0);
+  if (j.contains("noise_floor") && j["noise_floor"].is_object()) {
+    const auto& n = j["noise_floor"];
+    auto& f = q.noise_floor;
+    f.measured = true;
+    f.duration_s = n.value("duration_s", 0.0);
+    f.accel_rms_m_s2 = n.value("accel_rms_m_s2", 0.0);
+    f.displacement_rms_m = n.value("displacement_rms_m", 0.0);
+    f.p1_rms_pa = n.value("p1_rms_pa", 0.0);
+    f.p2_rms_pa = n.value("p2_rms_pa", 0.0);
+    f.spool_rms_m = n.value("spool_rms_m", 0.0);
+    f.force_rms_n = n.value("force_rms_n", 0.0);
+  }
+  q.bands.clear();
+  if (j.contains("bands") && j["bands"].is_array()) {
+    for (const auto& b : j["bands"]) {
+      sysid::BandQuality bq;
+      if (b.contains("band_hz") && b["band_hz"].is_array() && b["band_hz"].size() == 2) {
+        bq.lo_hz = b["band_hz"][0].get<double>();
+        bq.hi_hz = b["band_hz"][1].get<double>();
+      }
+      bq.force_snr_db = b.value("force_snr_db", 0.0);
+      bq.accel_snr_db = b.value("accel_snr_db", 0.0);
+      bq.h1_bias = b.value("h1_bias", 0.0);
+      bq.mean_coherence = b.value("mean_coherence", 0.0);
+      bq.excitation_rms_v = b.value("excitation_rms_v", 0.0);
+      q.bands.push_back(bq);
+    }
+  }
+  if (j.contains("excitation") && j["excitation"].is_object()) {
+    const auto& e = j["excitation"];
+    q.excitation = e.value("kind", std::string("flat")) == "shaped" ? sysid::ExcitationKind::kShaped
+                                                                    : sysid::ExcitationKind::kFlat;
+    q.excitation_peak_v = e.value("peak_v", 0.0);
+    q.excitation_rms_v = e.value("rms_v", 0.0);
+  }
+}
+
 json to_json(const IdentificationView& v) {
   json approvals = json::array();
   for (const auto& a : v.approvals) {
@@ -156,6 +234,7 @@ json to_json(const IdentificationView& v) {
                {"band_hz", {q.band_lo_hz, q.band_hi_hz}},
                {"condition_number", v.hydraulics ? json(v.hydraulics->condition_number) : json()},
                {"fit_residual_rel", v.hydraulics ? json(v.hydraulics->fit_residual_rel) : json()}};
+    quality.update(quality_details_json(q));
   }
   return {{"id", v.id},
           {"status", v.status},
@@ -214,7 +293,11 @@ json to_json(const RunMetricsView& m) {
           {"reference_peak_accel_m_s2", m.reference_peak_accel_m_s2},
           {"duration_s", m.duration_s},
           {"band_rms_error_m_s2", std::move(bands)},
-          {"acceptance_passed", opt(m.acceptance_passed)}};
+          {"acceptance_passed", opt(m.acceptance_passed)},
+          {"accel_error_rms_given_m_s2", m.accel_error_rms_given_m_s2},
+          {"reference_difference_rms_m_s2", m.reference_difference_rms_m_s2},
+          {"reference_as_given", m.reference_as_given},
+          {"reference_reason", m.reference_reason}};
 }
 
 json to_json(const RunView& r) {

@@ -107,6 +107,12 @@ struct IdentificationView {
   std::optional<std::string> error;
 };
 [[nodiscard]] nlohmann::json to_json(const IdentificationView& ident);
+/// The issue-19 part of an identification's quality: estimator used and why, Hv's noise ratio,
+/// the noise floor per channel (null when none was measured), per-band SNR and the excitation's
+/// figures. The archive stores the same object; quality_details_from_json() reads it back
+/// (missing keys keep their defaults, so older records load).
+[[nodiscard]] nlohmann::json quality_details_json(const sysid::IdentificationQuality& q);
+void quality_details_from_json(const nlohmann::json& j, sysid::IdentificationQuality& q);
 /// hydraulic_parameters object (flow_gain also normalised by the spool gain, as model.md).
 [[nodiscard]] nlohmann::json to_json(const sysid::HydraulicEstimate& h);
 
@@ -136,6 +142,12 @@ struct RunMetricsView {
   double duration_s = 0.0;
   std::vector<BandErrorView> band_rms_error;
   std::optional<bool> acceptance_passed;  ///< null when the spec has no acceptance threshold
+  /// Issue 19: against the reference as the user gave it (level applied), the rms difference
+  /// between the given and the played reference, and whether (and why) they differ.
+  double accel_error_rms_given_m_s2 = 0.0;
+  double reference_difference_rms_m_s2 = 0.0;
+  bool reference_as_given = true;
+  std::string reference_reason;
 };
 [[nodiscard]] nlohmann::json to_json(const RunMetricsView& metrics);
 

@@ -182,6 +182,49 @@ Reference parse_reference(const json& body, const SpecLimits& limits) {
   return parse_record(body, limits);
 }
 
+// controller/if_shaping (issue 19): the improved variant's IF preparation; absent keys keep the
+// configured defaults.
+void parse_if_shaping(const json& body, const std::string& p, const SpecLimits& limits,
+                      control::IfShaping& s) {
+  if (absent(body, p)) return;
+  expect_object(body, p);
+  reject_unknown_keys(body, p,
+                      {"advance_samples", "smoothing_rel_halfwidth", "smoothing_from_hz",
+                       "coherence_weighted", "fit_order"});
+  auto range = [&](const char* key, double& v, double lo, double hi, const char* unit) {
+    const std::string q = p + "/" + key;
+    v = value_or<double>(body, q, v);
+    if (!(v >= lo) || !(v <= hi)) {
+      fail(q, q + " = " + fmt_num(v) + unit + " must be in [" + fmt_num(lo) + ", " + fmt_num(hi) +
+                  "]");
+    }
+  };
+  range("advance_samples", s.advance_samples, 0.0, limits.max_advance_samples, "");
+  range("smoothing_rel_halfwidth", s.smoothing_rel_halfwidth, 0.0, 0.5, "");
+  range("smoothing_from_hz", s.smoothing_from_hz, 0.0, limits.nyquist_hz(), " Hz");
+  s.coherence_weighted = value_or<bool>(body, p + "/coherence_weighted", s.coherence_weighted);
+  s.fit_order = value_or<int>(body, p + "/fit_order", s.fit_order);
+  if (s.fit_order != 0 && s.fit_order != 2) {
+    fail(p + "/fit_order", p + "/fit_order = " + std::to_string(s.fit_order) +
+                               " must be 0 (moving average) or 2 (local quadratic)");
+  }
+}
+
+json to_json(const control::IfShaping& s) {
+  return {{"advance_samples", s.advance_samples},
+          {"smoothing_rel_halfwidth", s.smoothing_rel_halfwidth},
+          {"smoothing_from_hz", s.smoothing_from_hz},
+          {"coherence_weighted", s.coherence_weighted},
+          {"fit_order", s.fit_order}};
+}
+
+bool same(const control::IfShaping& a, const control::IfShaping& b) {
+  return a.advance_samples == b.advance_samples &&
+         a.smoothing_rel_halfwidth == b.smoothing_rel_halfwidth &&
+         a.smoothing_from_hz == b.smoothing_from_hz &&
+         a.coherence_weighted == b.coherence_weighted && a.fit_order == b.fit_order;
+}
+
 ControllerSpec parse_controller(const json& body, const SpecLimits& limits) {
   const std::string c = "/controller";
   expect_object(body, c);
@@ -193,13 +236,19 @@ ControllerSpec parse_controller(const json& body, const SpecLimits& limits) {
   const std::string kind =
       one_of(body, c + "/kind", {"fl_tvc", "fl", "classical", "open_loop"}, "");
   if (kind.empty()) throw_required(c + "/kind");
+  cfg.if_shaping = limits.default_if_shaping;
   auto parse_variant = [&] {
     const std::string v =
         one_of(body, c + "/variant", {"paper", "improved"}, to_string(limits.default_variant));
     cfg.variant = v == "paper" ? Variant::kPaper : Variant::kImproved;
+    if (cfg.variant == Variant::kPaper && !absent(body, c + "/if_shaping")) {
+      fail(c + "/if_shaping", c + "/if_shaping applies to the improved variant only");
+    }
+    parse_if_shaping(body, c + "/if_shaping", limits, cfg.if_shaping);
   };
   if (kind == "fl_tvc") {
-    reject_unknown_keys(body, c, {"kind", "variant", "tvc_gains", "velocity_crossover_hz"});
+    reject_unknown_keys(body, c,
+                        {"kind", "variant", "tvc_gains", "velocity_crossover_hz", "if_shaping"});
     cfg.kind = ControllerKind::kFlTvc;
     parse_variant();
     reject_unknown_keys(body, c + "/tvc_gains", {"kd", "kv", "ka"});
@@ -225,7 +274,7 @@ ControllerSpec parse_controller(const json& body, const SpecLimits& limits) {
                   fmt_num(max_crossover_hz) + " Hz (1 % of the control rate)");
     }
   } else if (kind == "fl") {
-    reject_unknown_keys(body, c, {"kind", "variant"});
+    reject_unknown_keys(body, c, {"kind", "variant", "if_shaping"});
     cfg.kind = ControllerKind::kFl;
     parse_variant();
   } else if (kind == "classical") {
@@ -447,7 +496,8 @@ bool operator==(const ControllerSpec& a, const ControllerSpec& b) {
   return x.kind == y.kind && x.variant == y.variant && x.tvc.kd == y.tvc.kd &&
          x.tvc.kv == y.tvc.kv && x.tvc.ka == y.tvc.ka &&
          x.classical_iterations == y.classical_iterations && x.classical_gain == y.classical_gain &&
-         x.velocity_crossover_hz == y.velocity_crossover_hz && a.drive == b.drive;
+         x.velocity_crossover_hz == y.velocity_crossover_hz && same(x.if_shaping, y.if_shaping) &&
+         a.drive == b.drive;
 }
 
 bool operator==(const SpecDocument& a, const SpecDocument& b) {
@@ -546,9 +596,11 @@ json to_json(const SpecDocument& spec) {
       ctl["variant"] = to_string(c.variant);
       ctl["tvc_gains"] = {{"kd", c.tvc.kd}, {"kv", c.tvc.kv}, {"ka", c.tvc.ka}};
       ctl["velocity_crossover_hz"] = c.velocity_crossover_hz;
+      if (c.variant == Variant::kImproved) ctl["if_shaping"] = to_json(c.if_shaping);
       break;
     case ControllerKind::kFl:
       ctl["variant"] = to_string(c.variant);
+      if (c.variant == Variant::kImproved) ctl["if_shaping"] = to_json(c.if_shaping);
       break;
     case ControllerKind::kClassical:
       ctl["iterations"] = c.classical_iterations;

@@ -46,6 +46,8 @@ struct SpecLimits {
   control::Variant default_variant = control::Variant::kPaper;
   control::TvcGains default_tvc_gains{};
   double default_velocity_crossover_hz = 2.0;
+  control::IfShaping default_if_shaping{};  ///< config controller.if_shaping
+  double max_advance_samples = 10.0;        ///< if_shaping/advance_samples
 
   [[nodiscard]] double nyquist_hz() const { return 0.5 / dt_s; }
 };

@@ -17,7 +17,7 @@ function(shakelab_gtest name)
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endfunction()
 
-foreach(sub engine io storage api server telemetry integration e2e fuzz)
+foreach(sub engine io storage api server telemetry integration e2e fuzz accuracy)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

@@ -1,28 +1,26 @@
 #pragma once
-/// @file ShakeLab's improved variant (issue 8): how the identified force IF is prepared before
-/// the drive calculation (Section 3.3). Off-line (allocates).
+/// @file ShakeLab's improved variant (issue 8, parameters exposed in issue 19): how the
+/// identified force IF is prepared before the drive calculation (Section 3.3). Off-line
+/// (allocates).
+#include "engine/control/controller_config.hpp"
 #include "engine/sysid/identification_result.hpp"
 
 namespace shakelab::control {
 
-struct ResponseShaping {
-  /// Time advance of the drive in control periods, as exp(+j w advance dt) on the IF. The FL
-  /// law of Eq 19 can only act on the force derivative from the next step on (the command is
-  /// held over the step and the spool reaches its target at the step's end), so the drive is
-  /// asked for one step ahead of the instant it is read.
-  double advance_samples = 1.0;
-  /// Frequency smoothing of the IF above smoothing_from_hz: a complex moving average over
-  /// +/- smoothing_rel_halfwidth * f (constant relative bandwidth). Above the building's modes
-  /// the IF is smooth (mass line plus the tail of the modes), while the noisy identification
-  /// scatters from bin to bin (SNR-limited at 40-80 Hz); averaging M bins divides the scatter
-  /// by about sqrt(M). 0 disables.
-  double smoothing_rel_halfwidth = 0.03;
-  double smoothing_from_hz = 20.0;  ///< fully smoothed above 1.25x this, plain below 0.75x
-};
+/// Kept under its old name: the shaping parameters live in ControllerConfig::if_shaping.
+using ResponseShaping = IfShaping;
 
-/// The IF (response.inv) advanced and smoothed as described; af/frf/coherence are copied
-/// unchanged. Throws std::invalid_argument for a negative advance or half-width.
+/// Throws std::invalid_argument naming the offending values unless advance_samples,
+/// smoothing_rel_halfwidth and smoothing_from_hz are finite and >= 0, the half-width is at
+/// most 0.5 and fit_order is 0 or 2.
+void validate(const IfShaping& s);
+
+/// The IF (response.inv) advanced and smoothed as `s` describes; af/frf/coherence are copied
+/// unchanged. Bins where the IF is zero (outside the identified band) are neither smoothed nor
+/// used by their neighbours. With coherence weighting, the weight of bin i is
+/// gamma_i^2 / (1 - gamma_i^2) (gamma^2 capped at 1 - 1e-6, so a noise-free identification
+/// weighs its bins equally). Throws std::invalid_argument for bad parameters or dt_s <= 0.
 [[nodiscard]] sysid::FrequencyResponse shape_response(const sysid::FrequencyResponse& response,
-                                                      double dt_s, const ResponseShaping& s);
+                                                      double dt_s, const IfShaping& s);
 
 }  // namespace shakelab::control

@@ -13,6 +13,7 @@
 #include "engine/control/response_shaping.hpp"
 #include "engine/signal/conditioning.hpp"
 #include "engine/signal/integration.hpp"
+#include "engine/signal/stats.hpp"
 #include "engine/sysid/excitation.hpp"
 
 namespace shakelab::jobs {
@@ -92,24 +93,35 @@ void require_identification(const sysid::IdentificationResult* ident, const char
   }
 }
 
+
 }  // namespace
 
 std::unique_ptr<rt::Job> build_run_job(const RunInputs& in, const KnownPlant& known,
-                                       const sysid::IdentificationResult* ident, std::uint64_t id) {
+                                       const sysid::IdentificationResult* ident, std::uint64_t id,
+                                       PlayedReference* played) {
   auto job = std::make_unique<rt::Job>();
   job->kind = rt::JobKind::kRun;
   job->id = id;
   job->level_scale = in.level_scale;
-  job->fade_in_s = in.fade_in_s;
-  job->fade_out_s = in.fade_out_s;
+  // The played reference carries its own fades (played_reference); the loop adds none.
+  job->fade_in_s = 0.0;
+  job->fade_out_s = 0.0;
   job->limits = in.limits;
   job->limits.valve_limit_v = known.valve_limit_v;
   job->velocity_crossover_hz = in.controller.velocity_crossover_hz;
   job->piston_area_m2 = ident ? ident->hydraulics.area_m2 : 5.9e-3;
   job->stop_model = ident ? stop_model_from(*ident, known) : known.stop_model();
 
-  const auto& a = in.a_ref_m_s2;
   using control::ControllerKind;
+  PlayedReference pr;
+  if (in.controller.kind == ControllerKind::kOpenLoop || in.a_ref_m_s2.empty()) {
+    pr.a_m_s2 = in.a_ref_m_s2;
+    pr.reason = "played as given: an open-loop drive is never faded";
+  } else {
+    pr = played_reference(in.a_ref_m_s2, known.dt_s, in.fade_in_s, in.fade_out_s, in.rest_tolerance,
+                          in.band_lo_hz, in.band_hi_hz);
+  }
+  const auto& a = pr.a_m_s2;
   switch (in.controller.kind) {
     case ControllerKind::kFlTvc:
     case ControllerKind::kFl: {
@@ -123,9 +135,8 @@ std::unique_ptr<rt::Job> build_run_job(const RunInputs& in, const KnownPlant& kn
         motion = signal::integrate_band_limited(a, known.dt_s, in.band_lo_hz, in.band_hi_hz);
       }
       const bool improved = in.controller.variant == control::Variant::kImproved;
-      // Improved: the IF advanced one step and frequency-smoothed above 20 Hz
+      // Improved: the IF advanced and frequency-smoothed as in.controller.if_shaping says
       // (control/response_shaping.hpp), then convolved linearly.
-      const control::ResponseShaping shaping;
       const sysid::FrequencyResponse response =
           in.low_frequency_model ? control::extend_low_frequency(ident->response) : ident->response;
       if (!in.fl_drive_n_s.empty() && in.fl_drive_n_s.size() != a.size())
@@ -135,7 +146,7 @@ std::unique_ptr<rt::Job> build_run_job(const RunInputs& in, const KnownPlant& kn
               ? in.fl_drive_n_s
               : control::fl_drive(
                     a, known.dt_s,
-                    improved ? control::shape_response(response, known.dt_s, shaping) : response,
+                    improved ? control::shape_response(response, known.dt_s, in.controller.if_shaping) : response,
                     convolution_of(in.controller.variant));
       job->setpoints = control::make_fl_setpoints(a, motion.velocity, motion.displacement, dp);
       const auto fl = control::FlParams::from_estimate(
@@ -178,6 +189,7 @@ std::unique_ptr<rt::Job> build_run_job(const RunInputs& in, const KnownPlant& kn
     }
   }
   job->prepare(known.dt_s, known.end_stop_m);
+  if (played) *played = std::move(pr);
   return job;
 }
 
@@ -186,7 +198,11 @@ std::unique_ptr<rt::Job> build_identification_job(const sysid::IdentificationSet
                                                   const rt::InterlockLimits& limits,
                                                   std::uint64_t id) {
   sysid::validate(s, known.dt_s);
-  const auto u = sysid::identification_excitation(s, known.dt_s);
+  // The rest record (valve at null) comes first: the noise floor is measured before the
+  // table is excited (issue 19).
+  std::vector<double> u(sysid::rest_samples(s, known.dt_s), 0.0);
+  const auto ex = sysid::identification_excitation(s, known.dt_s);
+  u.insert(u.end(), ex.begin(), ex.end());
   const std::vector<double> zero(u.size(), 0.0);
   auto job = std::make_unique<rt::Job>();
   job->kind = rt::JobKind::kIdentification;
@@ -205,22 +221,29 @@ sysid::IdentificationRecord identification_record(const rt::Job& job,
                                                   const sysid::IdentificationSettings& s) {
   const double dt = job.recording.t.size() > 1 ? job.recording.t[1] - job.recording.t[0] : 1e-4;
   const std::size_t per_block = sysid::block_samples(s, dt);
+  const std::size_t nr = sysid::rest_samples(s, dt);
   const std::size_t n = per_block * static_cast<std::size_t>(s.blocks);
-  if (job.samples_executed < n || job.recording.samples < n) {
+  if (job.samples_executed < nr + n || job.recording.samples < nr + n) {
     std::ostringstream m;
-    m << "identification recorded " << job.samples_executed << " of " << n << " samples";
+    m << "identification recorded " << job.samples_executed << " of " << nr + n << " samples";
     throw std::runtime_error(m.str());
   }
   sysid::IdentificationRecord rec;
   rec.allocate(s.blocks, per_block, dt);
   const auto& r = job.recording;
-  std::copy_n(r.u.begin(), n, rec.u_v.begin());
-  std::copy_n(r.a.begin(), n, rec.a_m_s2.begin());
-  std::copy_n(r.p1.begin(), n, rec.p1_pa.begin());
-  std::copy_n(r.p2.begin(), n, rec.p2_pa.begin());
-  std::copy_n(r.x.begin(), n, rec.x_m.begin());
-  std::copy_n(r.ysp.begin(), n, rec.spool_m.begin());
-  std::copy_n(r.load_cell.begin(), n, rec.load_cell_n.begin());
+  auto copy = [&](const std::vector<double>& src, std::vector<double>& rest,
+                  std::vector<double>* blocks) {
+    rest.assign(src.begin(), src.begin() + static_cast<std::ptrdiff_t>(nr));
+    if (blocks) std::copy_n(src.begin() + static_cast<std::ptrdiff_t>(nr), n, blocks->begin());
+  };
+  std::vector<double> unused;
+  copy(r.u, unused, &rec.u_v);
+  copy(r.a, rec.rest.a_m_s2, &rec.a_m_s2);
+  copy(r.p1, rec.rest.p1_pa, &rec.p1_pa);
+  copy(r.p2, rec.rest.p2_pa, &rec.p2_pa);
+  copy(r.x, rec.rest.x_m, &rec.x_m);
+  copy(r.ysp, rec.rest.spool_m, &rec.spool_m);
+  copy(r.load_cell, unused, &rec.load_cell_n);
   return rec;
 }
 

@@ -6,9 +6,12 @@
 /// reproduction are the same run. Not RT-safe (it allocates and runs FFTs).
 #include <cstdint>
 #include <memory>
+#include <span>
+#include <string>
 #include <vector>
 
 #include "engine/control/controller_config.hpp"
+#include "engine/jobs/played_reference.hpp"
 #include "engine/control/drive.hpp"
 #include "engine/plant/plant_params.hpp"
 #include "engine/jobs/run_metrics.hpp"
@@ -46,8 +49,19 @@ struct RunInputs {
   /// IF x FFT(a_ref), e.g. one refined by pre-runs (control/drive_refinement.hpp).
   std::vector<double> fl_drive_n_s;
   double level_scale = 1.0;
+  /// Fades of the played reference (issue 19, played_reference()): a reference that already
+  /// rests at both ends is played as given; any other is faded rest-to-rest over the larger
+  /// of the two (signal::rest_to_rest_taper: the displacement is faded and the acceleration
+  /// re-derived, so velocity and displacement end at rest too). The loop adds no fade of its
+  /// own to a run. Open-loop drives are never faded.
   double fade_in_s = 0.0;
   double fade_out_s = 0.0;
+  /// "At rest" for played_reference(): |a| and |v| at both ends (v integrated from rest) within
+  /// this fraction of their peaks. The final displacement is a position, not motion: reported,
+  /// not required to be 0. 2 %: the TVC's drift-free references absorb a residual velocity of a
+  /// few percent of the peak (a log sweep from 1 Hz with its own 0.5 s tapers ends at 1.0 %); a
+  /// fade is for references that start or end moving.
+  double rest_tolerance = 0.02;
   rt::InterlockLimits limits;
 };
 
@@ -86,8 +100,11 @@ struct KnownPlant {
 /// A run job: reference -> drive (FL: IF x FFT(a_ref); classical: voltage IF x FFT(a_ref) or
 /// the given drive; open loop: the drive) -> setpoints, controller, limits. `ident` is needed
 /// for every kind but open_loop. Throws std::invalid_argument on inconsistent inputs.
+/// The reference is played as played_reference() says (FL and classical kinds); `played`, when
+/// given, receives it.
 std::unique_ptr<rt::Job> build_run_job(const RunInputs& in, const KnownPlant& known,
-                                       const sysid::IdentificationResult* ident, std::uint64_t id);
+                                       const sysid::IdentificationResult* ident, std::uint64_t id,
+                                       PlayedReference* played = nullptr);
 
 /// An identification job: the excitation of Section 3.2.1 played open loop, recording the
 /// signals the post-processing needs. The stroke interlock still applies.

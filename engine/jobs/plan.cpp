@@ -69,11 +69,15 @@ RunOutcome execute_run(const RunPlan& plan, const KnownPlant& known,
   RunInputs in = plan.inputs;
   for (int pass = 0; pass < plan.passes; ++pass) {
     if (pass > 0 && hooks.stop_requested && hooks.stop_requested()) break;
-    auto job = build_run_job(in, known, ident, plan.job_id);
+    PlayedReference played;
+    auto job = build_run_job(in, known, ident, plan.job_id, &played);
     if (hooks.prepare) hooks.prepare(*job, pass, plan.passes);
     out.last = executor.execute(std::move(job));
     if (hooks.finished) hooks.finished(*out.last, pass);
-    out.passes.push_back({pass, out.last->status, run_metrics(*out.last, known.dt_s)});
+    // Issue 19: the figures against the reference as the user gave it, too.
+    auto m = run_metrics(*out.last, known.dt_s);
+    add_given_reference_metrics(m, *out.last, played, plan.inputs.a_ref_m_s2);
+    out.passes.push_back({pass, out.last->status, std::move(m)});
     if (out.last->status != rt::JobStatus::kCompleted || pass + 1 == plan.passes) break;
     in.drive_v = next_classical_drive(*out.last, in, *ident, known.dt_s);
   }

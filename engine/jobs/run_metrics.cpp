@@ -123,6 +123,7 @@ RunMetrics run_metrics(const rt::Job& job, double dt_s) {
   }
   m.accel_error_rms_m_s2 = std::sqrt(se / static_cast<double>(n));
   m.accel_error_rms_rel = sr > 0 ? std::sqrt(se / sr) : 0.0;
+  m.accel_error_rms_given_m_s2 = m.accel_error_rms_m_s2;  // until add_given_reference_metrics
   if (r.a_true.size() >= n) {
     double st = 0;
     for (std::size_t i = 0; i < n; ++i) st += (r.aref[i] - r.a_true[i]) * (r.aref[i] - r.a_true[i]);

@@ -3,6 +3,7 @@
 /// whole record, and the stop that ended it early (issue 12). Off the loop (allocates, FFTs).
 /// SI units.
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "engine/rt/job.hpp"
@@ -65,6 +66,15 @@ struct RunMetrics {
   double reference_peak_accel_m_s2 = 0.0;
   double duration_s = 0.0;       ///< tracking time executed
   std::vector<BandError> bands;  ///< per-band RMS error (Parseval over the tracking phase)
+  // Issue 19: the reference as given by the user against the reference as played
+  // (add_given_reference_metrics, engine/jobs/played_reference.hpp).
+  /// rms(level * a_given - a) over the tracking phase; equals accel_error_rms_m_s2 when the
+  /// reference was played as given.
+  double accel_error_rms_given_m_s2 = 0.0;
+  /// rms(level * (a_given - a_played)) over the whole reference: what the fades changed.
+  double reference_difference_rms_m_s2 = 0.0;
+  bool reference_as_given = true;
+  std::string reference_reason;
   RecordMetrics record;
   std::optional<StopMetrics> stop;
 };

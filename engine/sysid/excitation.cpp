@@ -4,6 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "engine/signal/fft.hpp"
 #include "engine/signal/random.hpp"
 #include "engine/signal/reference.hpp"
 #include "engine/signal/stats.hpp"
@@ -35,12 +36,36 @@ void validate(const IdentificationSettings& s, double dt_s) {
   if (!(s.coherence_floor >= 0.0 && s.coherence_floor < 1.0)) {
     os << "coherence_floor must be in [0, 1) (got " << s.coherence_floor << "); ";
   }
+  if (s.excitation == ExcitationKind::kShaped &&
+      !(std::isfinite(s.shaped_corner_hz) && s.shaped_corner_hz > 0.0)) {
+    os << "shaped_corner_hz must be > 0 (got " << s.shaped_corner_hz << "); ";
+  }
+  if (!(std::isfinite(s.rest_duration_s) && s.rest_duration_s >= 0.0)) {
+    os << "rest_duration_s must be >= 0 (got " << s.rest_duration_s << "); ";
+  }
+  if (dt_s > 0.0 && s.rest_duration_s > 0.0 && rest_samples(s, dt_s) < 64) {
+    os << "a rest record of " << s.rest_duration_s << " s at dt " << dt_s
+       << " s holds fewer than 64 samples; ";
+  }
+  if (!(std::isfinite(s.auto_h1_bias_threshold) && s.auto_h1_bias_threshold > 0.0)) {
+    os << "auto_h1_bias_threshold must be > 0 (got " << s.auto_h1_bias_threshold << "); ";
+  }
   if (dt_s > 0.0 && s.block_duration_s > 0.0 && block_samples(s, dt_s) < 16) {
     os << "a block of " << s.block_duration_s << " s at dt " << dt_s
        << " s holds fewer than 16 samples; ";
   }
   const std::string msg = os.str();
   if (!msg.empty()) throw std::invalid_argument("IdentificationSettings: " + msg);
+}
+
+std::size_t rest_samples(const IdentificationSettings& s, double dt_s) {
+  return static_cast<std::size_t>(std::llround(s.rest_duration_s / dt_s));
+}
+
+double shaped_gain(const IdentificationSettings& s, double f_hz) {
+  if (s.excitation != ExcitationKind::kShaped) return 1.0;
+  const double r = f_hz / s.shaped_corner_hz;
+  return std::sqrt(1.0 + r * r);
 }
 
 std::vector<double> excitation_block(const IdentificationSettings& s, double dt_s, int block) {
@@ -54,11 +79,31 @@ std::vector<double> excitation_block(const IdentificationSettings& s, double dt_
       signal::band_limited_random(n, dt_s, s.band_lo_hz, s.band_hi_hz,
                                   signal::mix_seed(s.seed, static_cast<std::uint64_t>(block)));
   const auto on = static_cast<std::size_t>(std::llround(s.duty_cycle * static_cast<double>(n)));
-  double mean = 0.0;
-  for (std::size_t i = 0; i < on; ++i) mean += u[i];
-  mean /= static_cast<double>(on);
-  for (std::size_t i = 0; i < n; ++i) u[i] = i < on ? u[i] - mean : 0.0;
+  auto gate = [&](std::vector<double>& x) {
+    double mean = 0.0;
+    for (std::size_t i = 0; i < on; ++i) mean += x[i];
+    mean /= static_cast<double>(on);
+    for (std::size_t i = 0; i < n; ++i) x[i] = i < on ? x[i] - mean : 0.0;
+  };
+  std::vector<double> shaped;
+  if (s.excitation == ExcitationKind::kShaped) {
+    // The same random draw with its spectrum times |1 + j f/fc|, so that below the corner it is
+    // the flat drive bin for bin (and so moves the table as far) and above it the spool stroke
+    // stays flat.
+    signal::RealFft fft(n);
+    std::vector<std::complex<double>> spec(fft.bins());
+    fft.forward(u.data(), spec.data());
+    const double df = 1.0 / (static_cast<double>(n) * dt_s);
+    for (std::size_t k = 0; k < spec.size(); ++k)
+      spec[k] *= shaped_gain(s, static_cast<double>(k) * df);
+    shaped.resize(n);
+    fft.inverse(spec.data(), shaped.data());
+    gate(shaped);
+  }
+  gate(u);
+  // The flat drive's scale (peak = amplitude_v) applies to both.
   const double g = s.amplitude_v / signal::peak_abs(u);
+  if (!shaped.empty()) u.swap(shaped);
   for (double& v : u) v *= g;
   return u;
 }

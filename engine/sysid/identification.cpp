@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "engine/sysid/excitation.hpp"
+#include "engine/sysid/noise_floor.hpp"
 #include "engine/sysid/spectral.hpp"
 
 namespace shakelab::sysid {
@@ -21,6 +22,99 @@ FrequencyResponse truncate_response(const std::vector<std::complex<double>>& h_f
   r.coherence.assign(coh_full.begin(), coh_full.begin() + static_cast<std::ptrdiff_t>(bins));
   for (std::size_t k = 0; k < bins; ++k) r.freq_hz[k] = static_cast<double>(k) * df;
   return r;
+}
+
+const char* name(Estimator e) {
+  switch (e) {
+    case Estimator::kH1:
+      return "H1";
+    case Estimator::kH2:
+      return "H2";
+    case Estimator::kHv:
+      return "Hv";
+    case Estimator::kAuto:
+      return "auto";
+  }
+  return "?";
+}
+
+std::string fmt(double v, int digits = 3) {
+  std::ostringstream os;
+  os.precision(digits);
+  os << v;
+  return os.str();
+}
+
+// Bands of the quality report: decades and the 40/80 Hz edges where the drive's error lives,
+// clipped to the identification band.
+std::vector<BandQuality> quality_bands(double lo, double hi) {
+  std::vector<double> edges{lo};
+  for (double e : {1.0, 10.0, 40.0, 80.0}) {
+    if (e > lo && e < hi) edges.push_back(e);
+  }
+  edges.push_back(hi);
+  std::vector<BandQuality> out;
+  for (std::size_t i = 0; i + 1 < edges.size(); ++i) out.push_back({edges[i], edges[i + 1]});
+  return out;
+}
+
+double snr_db(double signal, double noise) {
+  if (!(noise > 0.0)) return 200.0;
+  return std::clamp(10.0 * std::log10(std::max(signal, 1e-300) / noise), -200.0, 200.0);
+}
+
+// Per-band SNR, H1 bias and excitation figures into q.bands. The signal part of an auto
+// spectrum is what stands above the noise floor (Gxx - Nxx, >= 0).
+void fill_bands(IdentificationQuality& q, const CrossSpectra& sfa, const CrossSpectra& sua,
+                const NoiseSpectra& noise, const std::vector<double>& coh, std::size_t n,
+                double duty) {
+  q.bands = quality_bands(q.band_lo_hz, q.band_hi_hz);
+  for (auto& b : q.bands) {
+    double sx = 0, nx = 0, sy = 0, ny = 0, c = 0, uu = 0;
+    int count = 0;
+    for (std::size_t k = 1; k < sfa.gxx.size() && k < noise.force.size(); ++k) {
+      const double f = static_cast<double>(k) * sfa.df_hz;
+      if (f < b.lo_hz || f >= b.hi_hz) continue;
+      sx += std::max(sfa.gxx[k] - noise.force[k], 0.0);
+      nx += noise.force[k];
+      sy += std::max(sfa.gyy[k] - noise.accel[k], 0.0);
+      ny += noise.accel[k];
+      c += coh[k];
+      uu += 2.0 * sua.gxx[k];
+      ++count;
+    }
+    b.force_snr_db = snr_db(sx, nx);
+    b.accel_snr_db = snr_db(sy, ny);
+    b.h1_bias = sx > 0.0 ? nx / sx : (nx > 0.0 ? 1e6 : 0.0);
+    b.mean_coherence = count > 0 ? c / count : 0.0;
+    // Parseval over one block, then referred to its excited part.
+    const double nn = static_cast<double>(n);
+    b.excitation_rms_v = std::sqrt(uu / (nn * nn) / duty);
+  }
+}
+
+// The kAuto rule: Hv when some band's H1 bias (Nxx/Sxx of the force channel) exceeds the
+// threshold, H1 otherwise; the reason in words, with the numbers.
+Estimator choose_estimator(const IdentificationQuality& q, const IdentificationSettings& s,
+                           bool measured, std::string& reason) {
+  const BandQuality* worst = nullptr;
+  for (const auto& b : q.bands) {
+    if (!worst || b.h1_bias > worst->h1_bias) worst = &b;
+  }
+  const std::string source = measured ? "the noise floor measured at rest"
+                                      : "the noise the sensor chain declares (no rest record)";
+  const std::string threshold = fmt(100.0 * s.auto_h1_bias_threshold) + " %";
+  if (!worst || !(worst->h1_bias > s.auto_h1_bias_threshold)) {
+    reason = "auto chose H1: input (force) noise is not significant; by " + source +
+             ", H1 underestimates |AF| by at most " + fmt(100.0 * (worst ? worst->h1_bias : 0.0)) +
+             " % in any band (threshold " + threshold + ")";
+    return Estimator::kH1;
+  }
+  reason = "auto chose Hv: input (force) noise is significant; by " + source +
+           ", H1 would underestimate |AF| by " + fmt(100.0 * worst->h1_bias) + " % in " +
+           fmt(worst->lo_hz) + "-" + fmt(worst->hi_hz) + " Hz (force SNR " +
+           fmt(worst->force_snr_db) + " dB; threshold " + threshold + ")";
+  return Estimator::kHv;
 }
 
 }  // namespace
@@ -80,28 +174,57 @@ IdentificationResult identify_from_record(const IdentificationRecord& rec,
     ua.add_block(rec.u_v.data() + o, rec.a_m_s2.data() + o);
   }
   const CrossSpectra sfa = fa.result(), sua = ua.result();
-  std::vector<std::complex<double>> af;
-  switch (settings.estimator) {
-    case Estimator::kH1:
-      af = h1(sfa);
-      break;
-    case Estimator::kH2:
-      af = h2(sfa);
-      break;
-    case Estimator::kHv: {
-      const auto& s = known.sensors;
-      const double kappa = (s.accel_gain_m_s2_v * s.accel_gain_m_s2_v) /
-                           (2.0 * aw * aw * s.pressure_gain_pa_v * s.pressure_gain_pa_v);
-      af = hv(sfa, kappa);
-      break;
-    }
-  }
   const double df = sfa.df_hz;
   const std::size_t bins = std::min(
       sfa.gxx.size(), static_cast<std::size_t>(std::ceil(1.25 * settings.band_hi_hz / df)) + 1);
 
+  // Noise floor (issue 19): measured at rest when the record has it, else the sensor chain's.
+  IdentificationQuality& q = res.quality;
+  q.band_lo_hz = settings.band_lo_hz;
+  q.band_hi_hz = settings.band_hi_hz;
+  q.noise_floor = measure_noise_floor(rec.rest, rec.dt_s, aw);
+  const NoiseSpectra noise = rec.rest.size() >= 64
+                                 ? rest_noise_spectra(rec.rest, rec.dt_s, aw, n, sfa.gxx.size())
+                                 : declared_noise_spectra(known.sensors, aw, n, sfa.gxx.size());
+  const std::vector<double> coh = coherence(sfa);
+  fill_bands(q, sfa, sua, noise, coh, n, settings.duty_cycle);
+  Estimator est = settings.estimator;
+  if (est == Estimator::kAuto) {
+    est = choose_estimator(q, settings, noise.measured, q.estimator_reason);
+  } else {
+    q.estimator_reason = std::string(name(est)) + ", as requested";
+  }
+  q.estimator_used = est;
+
+  std::vector<std::complex<double>> af;
+  if (est == Estimator::kH2) {
+    af = h2(sfa);
+  } else if (est == Estimator::kHv) {
+    // kappa = Nyy/Nxx over the band from the noise floor; the sensor chain's (the same
+    // electrical noise on every channel: g_acc^2 / (2 Aw^2 g_press^2)) when the noise was not
+    // measured or reads as zero on either channel.
+    double nyy = 0.0, nxx = 0.0;
+    for (std::size_t k = 1; k < bins; ++k) {
+      const double f = static_cast<double>(k) * df;
+      if (f < settings.band_lo_hz || f > settings.band_hi_hz) continue;
+      nyy += noise.accel[k];
+      nxx += noise.force[k];
+    }
+    const auto& sc = known.sensors;
+    double kappa = (sc.accel_gain_m_s2_v * sc.accel_gain_m_s2_v) /
+                   (2.0 * aw * aw * sc.pressure_gain_pa_v * sc.pressure_gain_pa_v);
+    const bool from_floor = noise.measured && nxx > 0.0 && nyy > 0.0;
+    if (from_floor) kappa = nyy / nxx;
+    q.estimator_reason += "; Hv noise ratio Nyy/Nxx = " + fmt(kappa) + " (m/s^2)^2/N^2 from " +
+                          (from_floor ? "the noise floor" : "the sensor chain");
+    q.hv_kappa = kappa;
+    af = hv(sfa, kappa);
+  } else {
+    af = h1(sfa);
+  }
+
   FrequencyResponse& r = res.response;
-  r = truncate_response(af, coherence(sfa), df, bins);
+  r = truncate_response(af, coh, df, bins);
   r.frf.resize(bins);
   for (std::size_t k = 0; k < bins; ++k) {
     const double w = 2.0 * std::numbers::pi * r.freq_hz[k];
@@ -116,9 +239,22 @@ IdentificationResult identify_from_record(const IdentificationRecord& rec,
   v.inv = regularised_inverse(v.freq_hz, v.af, v.coherence, settings.band_lo_hz,
                               settings.band_hi_hz, settings.coherence_floor);
 
-  IdentificationQuality& q = res.quality;
-  q.band_lo_hz = settings.band_lo_hz;
-  q.band_hi_hz = settings.band_hi_hz;
+  q.excitation = settings.excitation;
+  {
+    double peak = 0.0, ss = 0.0;
+    std::size_t on = 0;
+    const auto excited =
+        static_cast<std::size_t>(std::llround(settings.duty_cycle * static_cast<double>(n)));
+    for (std::size_t i = 0; i < rec.u_v.size(); ++i) {
+      peak = std::max(peak, std::abs(rec.u_v[i]));
+      if (i % n < excited) {
+        ss += rec.u_v[i] * rec.u_v[i];
+        ++on;
+      }
+    }
+    q.excitation_peak_v = peak;
+    q.excitation_rms_v = on > 0 ? std::sqrt(ss / static_cast<double>(on)) : 0.0;
+  }
   q.min_coherence_in_band = 1.0;
   double sum = 0.0;
   int count = 0;
@@ -143,6 +279,21 @@ IdentificationRecord record_identification(io::Plant& plant,
   IdentificationRecord rec;
   rec.allocate(settings.blocks, n, dt);
   plant.reset();
+  const std::size_t nr = rest_samples(settings, dt);
+  for (auto* v :
+       {&rec.rest.a_m_s2, &rec.rest.p1_pa, &rec.rest.p2_pa, &rec.rest.x_m, &rec.rest.spool_m}) {
+    v->resize(nr);
+  }
+  for (std::size_t i = 0; i < nr; ++i) {
+    const io::Measurements m = plant.read();
+    plant.write(0.0);
+    rec.rest.a_m_s2[i] = m.a_m_s2;
+    rec.rest.p1_pa[i] = m.p1_pa;
+    rec.rest.p2_pa[i] = m.p2_pa;
+    rec.rest.x_m[i] = m.x_m;
+    rec.rest.spool_m[i] = m.spool_m;
+    plant.advance();
+  }
   std::size_t idx = 0;
   for (int b = 0; b < settings.blocks; ++b) {
     const std::vector<double> u = excitation_block(settings, dt, b);

@@ -16,6 +16,12 @@ struct IdentificationRecord {
   std::size_t block_len = 0;
   int blocks = 0;
   std::vector<double> u_v, a_m_s2, p1_pa, p2_pa, x_m, spool_m, load_cell_n;
+  /// The sensors at rest (valve command 0) recorded before the first block, for the noise
+  /// floor (IdentificationSettings::rest_duration_s); empty when none was recorded.
+  struct Rest {
+    std::vector<double> a_m_s2, p1_pa, p2_pa, x_m, spool_m;
+    [[nodiscard]] std::size_t size() const noexcept { return a_m_s2.size(); }
+  } rest;
 
   /// Sizes every array to blocks*block_len (zeroed). Not RT.
   void allocate(int n_blocks, std::size_t samples_per_block, double dt);

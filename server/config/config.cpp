@@ -2,6 +2,7 @@
 
 #include "storage/records.hpp"
 
+#include "engine/control/response_shaping.hpp"
 #include "engine/plant/plant_state.hpp"
 
 #include <cmath>
@@ -124,7 +125,8 @@ sysid::Estimator parse_estimator(const std::string& s, Section& sec) {
   if (s == "h1") return sysid::Estimator::kH1;
   if (s == "h2") return sysid::Estimator::kH2;
   if (s == "hv") return sysid::Estimator::kHv;
-  sec.fail(sec.name("estimator"), "expected h1, h2 or hv, got \"" + s + "\"");
+  if (s == "auto") return sysid::Estimator::kAuto;
+  sec.fail(sec.name("estimator"), "expected h1, h2, hv or auto, got \"" + s + "\"");
 }
 
 void read_server(Section s, ServerSettings& c) {
@@ -302,8 +304,23 @@ void read_identification(Section s, sysid::IdentificationSettings& c) {
   s.get("duty_cycle", c.duty_cycle);
   s.get("coherence_floor", c.coherence_floor);
   s.get("seed", c.seed);
+  std::string exc;
+  s.get("excitation", exc);
+  s.get("shaped_corner_hz", c.shaped_corner_hz);
+  s.get("rest_duration_s", c.rest_duration_s);
+  s.get("auto_h1_bias_threshold", c.auto_h1_bias_threshold);
   s.finish();
   if (!est.empty()) c.estimator = parse_estimator(est, s);
+  if (!exc.empty()) {
+    if (exc != "flat" && exc != "shaped")
+      s.fail(s.name("excitation"), "expected flat or shaped, got \"" + exc + "\"");
+    c.excitation = exc == "flat" ? sysid::ExcitationKind::kFlat : sysid::ExcitationKind::kShaped;
+  }
+  if (!(c.shaped_corner_hz > 0)) s.fail(s.name("shaped_corner_hz"), "must be > 0");
+  if (!(c.rest_duration_s >= 0 && c.rest_duration_s <= 60))
+    s.fail(s.name("rest_duration_s"), "must be in [0, 60] s");
+  if (!(c.auto_h1_bias_threshold > 0 && c.auto_h1_bias_threshold <= 1))
+    s.fail(s.name("auto_h1_bias_threshold"), "must be in (0, 1]");
   if (c.blocks < 1) s.fail(s.name("blocks"), "must be >= 1");
   if (!(c.block_duration_s > 0)) s.fail(s.name("block_duration_s"), "must be > 0");
   if (!(c.band_lo_hz > 0 && c.band_hi_hz > c.band_lo_hz))
@@ -325,8 +342,26 @@ void read_controller(Section s, ControllerDefaults& c) {
   s.get("velocity_crossover_hz", c.velocity_crossover_hz);
   s.get("fade_in_s", c.fade_in_s);
   s.get("fade_out_s", c.fade_out_s);
+  s.get("rest_tolerance", c.rest_tolerance);
+  if (s.has("if_shaping")) {
+    Section g = s.child("if_shaping");
+    auto& f = c.if_shaping;
+    g.get("advance_samples", f.advance_samples);
+    g.get("smoothing_rel_halfwidth", f.smoothing_rel_halfwidth);
+    g.get("smoothing_from_hz", f.smoothing_from_hz);
+    g.get("coherence_weighted", f.coherence_weighted);
+    g.get("fit_order", f.fit_order);
+    g.finish();
+    try {
+      control::validate(f);
+    } catch (const std::invalid_argument& e) {
+      g.fail(g.name("if_shaping"), e.what());
+    }
+  }
   s.finish();
   if (c.fade_in_s < 0 || c.fade_out_s < 0) s.fail(s.name("fade_in_s"), "fades must be >= 0");
+  if (!(c.rest_tolerance >= 0 && c.rest_tolerance <= 1))
+    s.fail(s.name("rest_tolerance"), "must be in [0, 1]");
 }
 
 void read_interlocks(Section s, InterlockSettings& c) {

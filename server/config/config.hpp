@@ -49,6 +49,8 @@ struct ControllerDefaults {
   double velocity_crossover_hz = 2.0;
   double fade_in_s = 0.25;
   double fade_out_s = 0.25;
+  double rest_tolerance = 0.02;  ///< jobs::RunInputs::rest_tolerance
+  control::IfShaping if_shaping;
 };
 
 struct InterlockSettings {

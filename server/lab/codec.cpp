@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "api/mapping.hpp"
+
 namespace shakelab::server::lab {
 using nlohmann::json;
 
@@ -34,12 +36,13 @@ sysid::HydraulicEstimate parse_hydraulics(const std::string& doc) {
 }
 
 std::string quality_document(const sysid::IdentificationQuality& q) {
-  return json{{"min_coherence_in_band", q.min_coherence_in_band},
-              {"mean_coherence_in_band", q.mean_coherence_in_band},
-              {"band_lo_hz", q.band_lo_hz},
-              {"band_hi_hz", q.band_hi_hz},
-              {"low_coherence_bins", q.low_coherence_bins}}
-      .dump();
+  json j = {{"min_coherence_in_band", q.min_coherence_in_band},
+            {"mean_coherence_in_band", q.mean_coherence_in_band},
+            {"band_lo_hz", q.band_lo_hz},
+            {"band_hi_hz", q.band_hi_hz},
+            {"low_coherence_bins", q.low_coherence_bins}};
+  j.update(api::quality_details_json(q));
+  return j.dump();
 }
 
 sysid::IdentificationQuality parse_quality(const std::string& doc) {
@@ -50,6 +53,7 @@ sysid::IdentificationQuality parse_quality(const std::string& doc) {
   q.band_lo_hz = j.at("band_lo_hz").get<double>();
   q.band_hi_hz = j.at("band_hi_hz").get<double>();
   q.low_coherence_bins = j.at("low_coherence_bins").get<int>();
+  api::quality_details_from_json(j, q);
   return q;
 }
 

@@ -43,6 +43,10 @@ api::RunMetricsView to_view(const jobs::RunMetrics& m) {
   v.reference_peak_accel_m_s2 = m.reference_peak_accel_m_s2;
   v.duration_s = m.duration_s;
   for (const auto& b : m.bands) v.band_rms_error.push_back({b.lo_hz, b.hi_hz, b.rms_m_s2});
+  v.accel_error_rms_given_m_s2 = m.accel_error_rms_given_m_s2;
+  v.reference_difference_rms_m_s2 = m.reference_difference_rms_m_s2;
+  v.reference_as_given = m.reference_as_given;
+  v.reference_reason = m.reference_reason;
   return v;  // the verdict is api::add_outcome's
 }
 
@@ -185,6 +189,7 @@ JobEnd JobWork::run(std::int64_t id, JobControl& control) {
   // A conditioned record already rests at both ends; fading its acceleration would break that.
   in.fade_in_s = in.rest_to_rest ? 0.0 : cfg_.controller.fade_in_s;
   in.fade_out_s = in.rest_to_rest ? 0.0 : cfg_.controller.fade_out_s;
+  in.rest_tolerance = cfg_.controller.rest_tolerance;
   in.limits = interlock_limits(cfg_);
   in.limits.rms_abort_m_s2 = spec.acceptance.abort_accel_error_rms_m_s2.value_or(0.0);
   if (spec.controller.config.kind == control::ControllerKind::kOpenLoop)

@@ -91,14 +91,16 @@ std::optional<JobEnd> JobWork::pre_runs(const PreRunContext& c, jobs::RunInputs&
     const auto& p = c.pre[k];
     writer_.run_running(p.id);
     in.level_scale = api::level_gain(p.level_db);
-    auto job = jobs::build_run_job(in, known, &ident, static_cast<std::uint64_t>(p.id));
+    jobs::PlayedReference played;
+    auto job = jobs::build_run_job(in, known, &ident, static_cast<std::uint64_t>(p.id), &played);
     job->on_start = jobs::start_from_rest(simulation_, c.noise);
     job->pacing = c.pacing;
     control.begin_pass(static_cast<int>(k), c.passes);
     auto done = control.executor().execute(std::move(job));
     if (done->status == rt::JobStatus::kRefused)
       throw std::runtime_error("the loop refused pre-run " + std::to_string(p.id));
-    const auto m = jobs::run_metrics(*done, dt);
+    auto m = jobs::run_metrics(*done, dt);
+    jobs::add_given_reference_metrics(m, *done, played, in.a_ref_m_s2);
     const bool completed =
         done->status == rt::JobStatus::kCompleted && done->recording.samples >= n;
     json entry = {{"run_id", p.id},

@@ -17,6 +17,7 @@ api::SpecLimits spec_limits(const Config& cfg) {
   const auto& h = cfg.plant.hydraulic;
   l.max_accel_m_s2 = (h.supply_pressure_pa - h.return_pressure_pa) * h.area_m2 /
                      (cfg.plant.structure.table_mass_kg + h.rod_mass_kg);
+  l.default_if_shaping = cfg.controller.if_shaping;
   return l;
 }
 

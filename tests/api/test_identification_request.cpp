@@ -75,6 +75,18 @@ TEST(IdentificationRequest, EveryInvalidFieldIsNamed) {
       {R"({"block_duration_s": 0.05, "band_hz": [0.1, 100]})", "/block_duration_s"},  // 5 bins
       {R"({"duty_cycle": 1e-9})", "/duty_cycle"},
       {R"({"duty_cycle": 5e-5})", "/duty_cycle"},  // 10 excited samples of a 20 s block
+      {R"({"estimator": "Auto"})", "/estimator"},
+      {R"({"excitation": "pink"})", "/excitation"},
+      {R"({"excitation": 1})", "/excitation"},
+      {R"({"shaped_corner_hz": 0})", "/shaped_corner_hz"},
+      {R"({"shaped_corner_hz": 5000})", "/shaped_corner_hz"},
+      {R"({"shaped_corner_hz": 1e308})", "/shaped_corner_hz"},
+      {R"({"rest_duration_s": -1})", "/rest_duration_s"},
+      {R"({"rest_duration_s": 0.001})", "/rest_duration_s"},
+      {R"({"rest_duration_s": 61})", "/rest_duration_s"},
+      {R"({"rest_duration_s": "2"})", "/rest_duration_s"},
+      {R"({"auto_h1_bias_threshold": 0})", "/auto_h1_bias_threshold"},
+      {R"({"auto_h1_bias_threshold": 1.5})", "/auto_h1_bias_threshold"},
       {R"([1])", "/"},
   };
   for (const auto& c : cases) {
@@ -91,6 +103,25 @@ TEST(IdentificationRequest, EveryInvalidFieldIsNamed) {
       json::parse(R"({"block_duration_s": 20, "band_hz": [4999, 4999.9]})"), {}));
   EXPECT_NO_THROW(
       (void)parse_identification_request(json::parse(R"({"duty_cycle": 0.00008})"), {}));
+}
+
+TEST(IdentificationRequest, NoiseFloorEstimatorAndExcitationFields) {
+  // Issue 19: auto is the engine's default estimator; shaped excitation and the rest record are
+  // read, normalised and round-trip.
+  EXPECT_EQ(parse_identification_request(json(), {}).settings.estimator, sysid::Estimator::kAuto);
+  const auto r = parse_identification_request(
+      json::parse(R"({"estimator": "auto", "excitation": "shaped", "shaped_corner_hz": 20,
+                      "rest_duration_s": 0, "auto_h1_bias_threshold": 0.05})"),
+      {});
+  EXPECT_EQ(r.settings.estimator, sysid::Estimator::kAuto);
+  EXPECT_EQ(r.settings.excitation, sysid::ExcitationKind::kShaped);
+  EXPECT_EQ(r.settings.shaped_corner_hz, 20.0);
+  EXPECT_EQ(r.settings.rest_duration_s, 0.0);
+  EXPECT_EQ(r.settings.auto_h1_bias_threshold, 0.05);
+  const json j = to_json(r);
+  EXPECT_EQ(j["estimator"], "auto");
+  EXPECT_EQ(j["excitation"], "shaped");
+  EXPECT_EQ(to_json(parse_identification_request(j, {})), j);
 }
 
 TEST(IdentificationRequest, NyquistFollowsDt) {

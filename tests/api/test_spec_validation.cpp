@@ -247,6 +247,52 @@ TEST(SpecValidation, Controllers) {
   EXPECT_EQ(ok.controller.config.classical_gain, 1.99);
 }
 
+TEST(SpecValidation, IfShaping) {
+  // Issue 19: the improved variant's IF shaping is exposed, range-checked and named.
+  auto ctl = [](const char* text) {
+    return with(paper_random(), "/controller", json::parse(text));
+  };
+  const char* p = "/controller/if_shaping";
+  expect_all({
+      {"not an object", ctl(R"({"kind": "fl_tvc", "variant": "improved", "if_shaping": 1})"), p},
+      {"unknown key",
+       ctl(R"({"kind": "fl_tvc", "variant": "improved", "if_shaping": {"width": 1}})"),
+       "/controller/if_shaping/width"},
+      {"half-width above 0.5", ctl(R"({"kind": "fl_tvc", "variant": "improved",
+               "if_shaping": {"smoothing_rel_halfwidth": 0.6}})"),
+       "/controller/if_shaping/smoothing_rel_halfwidth"},
+      {"negative advance",
+       ctl(R"({"kind": "fl", "variant": "improved", "if_shaping": {"advance_samples": -1}})"),
+       "/controller/if_shaping/advance_samples"},
+      {"huge advance",
+       ctl(R"({"kind": "fl", "variant": "improved", "if_shaping": {"advance_samples": 1e308}})"),
+       "/controller/if_shaping/advance_samples"},
+      {"from above Nyquist", ctl(R"({"kind": "fl_tvc", "variant": "improved",
+               "if_shaping": {"smoothing_from_hz": 6000}})"),
+       "/controller/if_shaping/smoothing_from_hz"},
+      {"fit order 1",
+       ctl(R"({"kind": "fl_tvc", "variant": "improved", "if_shaping": {"fit_order": 1}})"),
+       "/controller/if_shaping/fit_order"},
+      {"weighting not bool", ctl(R"({"kind": "fl_tvc", "variant": "improved",
+               "if_shaping": {"coherence_weighted": "yes"}})"),
+       "/controller/if_shaping/coherence_weighted"},
+      {"paper variant", ctl(R"({"kind": "fl_tvc", "variant": "paper", "if_shaping": {}})"), p},
+      {"classical", ctl(R"({"kind": "classical", "if_shaping": {}})"), p},
+  });
+  SpecLimits l = kLimits;
+  l.default_if_shaping.smoothing_rel_halfwidth = 0.05;
+  const auto s = parse_spec(ctl(R"({"kind": "fl_tvc", "variant": "improved",
+                                     "if_shaping": {"smoothing_from_hz": 30, "fit_order": 2}})"),
+                            l);
+  const auto& f = s.controller.config.if_shaping;
+  EXPECT_EQ(f.smoothing_from_hz, 30.0);
+  EXPECT_EQ(f.fit_order, 2);
+  EXPECT_EQ(f.smoothing_rel_halfwidth, 0.05);  // the configured default where not given
+  const json j = to_json(s);
+  EXPECT_EQ(j["controller"]["if_shaping"]["smoothing_from_hz"], 30.0);
+  EXPECT_TRUE(parse_spec(j, l) == s);
+}
+
 TEST(SpecValidation, OpenLoopMakesReferenceOptional) {
   json body = without(paper_random(), "", "reference");
   body["controller"] = json::parse(R"({"kind": "open_loop",

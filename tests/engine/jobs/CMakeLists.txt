@@ -10,3 +10,6 @@ shakelab_gtest(test_jobs_planned_stop_sim SOURCES test_planned_stop_sim.cpp LIBS
 foreach(t verdict run_metrics prediction acceptance)
   shakelab_gtest(test_jobs_${t} SOURCES test_${t}.cpp LIBS shakelab_engine LABELS engine jobs)
 endforeach()
+# Issue 19: the reference as played against the reference as given.
+shakelab_gtest(jobs_test_played_reference SOURCES test_played_reference.cpp
+  LIBS shakelab_engine LABELS engine jobs)

@@ -68,6 +68,48 @@ TEST(Excitation, SpectrumOfTheExcitedPartIsInBand) {
   EXPECT_GT(in / total, 0.98);
 }
 
+TEST(Excitation, ShapedIsTheFlatDrawTimesTheSpoolCornerBinForBin) {
+  // Issue 19: with no gate (duty 1) the shaped block's spectrum is exactly the flat one's times
+  // |1 + j f/fc| (the mean removal only touches DC).
+  auto s = small_settings();
+  s.duty_cycle = 1.0;
+  const double dt = 1e-4;
+  const auto flat = excitation_block(s, dt, 1);
+  s.excitation = ExcitationKind::kShaped;
+  const auto shaped = excitation_block(s, dt, 1);
+  signal::RealFft fft(flat.size());
+  const auto F = fft.forward(flat), S = fft.forward(shaped);
+  const double df = 1.0 / (static_cast<double>(flat.size()) * dt);
+  int checked = 0;
+  for (std::size_t k = 1; k < F.size(); ++k) {
+    const double f = static_cast<double>(k) * df;
+    if (std::abs(F[k]) < 1e-12 * std::abs(F[1]) + 1e-300) continue;
+    const double want = std::sqrt(1.0 + (f / s.shaped_corner_hz) * (f / s.shaped_corner_hz));
+    ASSERT_NEAR(std::abs(S[k] / F[k]), want, 1e-9 * want) << f;
+    ASSERT_NEAR(std::arg(S[k] / F[k]), 0.0, 1e-9) << f;
+    ++checked;
+  }
+  EXPECT_GT(checked, 390);  // 0.1-100 Hz at df = 0.25 Hz
+  // Its peak exceeds the flat drive's amplitude: about 3-5x for a 16 Hz corner and 100 Hz band.
+  EXPECT_GT(signal::peak_abs(shaped), 2.0 * s.amplitude_v);
+  EXPECT_NEAR(signal::peak_abs(flat), s.amplitude_v, 1e-15);
+  EXPECT_DOUBLE_EQ(shaped_gain(s, 0.0), 1.0);
+  s.excitation = ExcitationKind::kFlat;
+  EXPECT_DOUBLE_EQ(shaped_gain(s, 80.0), 1.0);
+}
+
+TEST(Excitation, ShapedKeepsTheGateAndTheZeroMean) {
+  auto s = small_settings();
+  s.excitation = ExcitationKind::kShaped;
+  const double dt = 1e-4;
+  const auto u = excitation_block(s, dt, 0);
+  const std::size_t n = u.size(), on = n / 2;
+  double mean = 0.0;
+  for (std::size_t i = 0; i < on; ++i) mean += u[i];
+  EXPECT_NEAR(mean / static_cast<double>(on), 0.0, 1e-15);
+  for (std::size_t i = on; i < n; ++i) ASSERT_EQ(u[i], 0.0) << i;
+}
+
 TEST(Excitation, RejectsBadSettingsWithTheNumbers) {
   auto s = small_settings();
   s.duty_cycle = 1.5;
@@ -81,6 +123,15 @@ TEST(Excitation, RejectsBadSettingsWithTheNumbers) {
   s.band_hi_hz = 6000.0;
   EXPECT_THROW((void)identification_excitation(s, 1e-4), std::invalid_argument);
   EXPECT_THROW((void)excitation_block(small_settings(), 1e-4, 3), std::invalid_argument);
+  s = small_settings();
+  s.excitation = ExcitationKind::kShaped;
+  s.shaped_corner_hz = 0.0;
+  EXPECT_THROW((void)identification_excitation(s, 1e-4), std::invalid_argument);
+  s = small_settings();
+  s.rest_duration_s = 0.001;  // 10 samples: too short for a noise floor
+  EXPECT_THROW(validate(s, 1e-4), std::invalid_argument);
+  s.rest_duration_s = -1.0;
+  EXPECT_THROW(validate(s, 1e-4), std::invalid_argument);
 }
 
 }  // namespace

@@ -1,0 +1,153 @@
+// Issue 19: the noise floor recorded at rest before an identification, the estimator `auto`
+// chooses from it, and the figures the identification reports per band.
+#include "engine/sysid/noise_floor.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "engine/io/gaussian_rng.hpp"
+#include "engine/io/simulated_plant.hpp"
+#include "engine/sysid/excitation.hpp"
+#include "engine/sysid/identification.hpp"
+
+namespace shakelab::sysid {
+namespace {
+
+// A rest record of white gaussian noise of known rms on every channel, plus a slow creep of
+// the displacement and constant pressures (what a table at rest shows).
+IdentificationRecord::Rest white_rest(std::size_t n, double sa, double sp, double sx) {
+  io::GaussianRng rng(42);
+  IdentificationRecord::Rest r;
+  for (std::size_t i = 0; i < n; ++i) {
+    r.a_m_s2.push_back(sa * rng.normal());
+    r.p1_pa.push_back(14e6 + sp * rng.normal());
+    r.p2_pa.push_back(14e6 + sp * rng.normal());
+    r.x_m.push_back(1e-3 + 1e-6 * static_cast<double>(i) + sx * rng.normal());
+    r.spool_m.push_back(0.0);
+  }
+  return r;
+}
+
+TEST(NoiseFloor, RmsPerChannelAboutTheTrend) {
+  const double sa = 0.027, sp = 11.2e3, sx = 4.2e-5, aw = 5.9e-3;
+  const auto rest = white_rest(20000, sa, sp, sx);
+  const auto nf = measure_noise_floor(rest, 1e-4, aw);
+  ASSERT_TRUE(nf.measured);
+  EXPECT_DOUBLE_EQ(nf.duration_s, 2.0);
+  // 20000 samples: the rms of white noise is known to about 1/sqrt(2 n) = 0.5 %.
+  EXPECT_NEAR(nf.accel_rms_m_s2 / sa, 1.0, 0.025);
+  EXPECT_NEAR(nf.p1_rms_pa / sp, 1.0, 0.025);
+  EXPECT_NEAR(nf.p2_rms_pa / sp, 1.0, 0.025);
+  EXPECT_NEAR(nf.force_rms_n / (aw * std::sqrt(2.0) * sp), 1.0, 0.025);
+  // The creep (1e-6 m per sample: 20 mm over the record) is not noise.
+  EXPECT_NEAR(nf.displacement_rms_m / sx, 1.0, 0.025);
+  EXPECT_EQ(nf.spool_rms_m, 0.0);
+  EXPECT_FALSE(measure_noise_floor({}, 1e-4, aw).measured);
+}
+
+TEST(NoiseFloor, RestSpectraOfWhiteNoiseMatchTheDeclaredChain) {
+  // The sensor chain's white noise, measured by Welch on a rest record, equals what the chain
+  // declares in the SpectralAccumulator's units (N sigma^2 per bin), on average over the band.
+  plant::SensorParams sc;
+  const double aw = 5.9e-3, dt = 1e-4;
+  const std::size_t block = 40000, bins = 5000;
+  const auto rest = white_rest(20000, sc.accel_gain_m_s2_v * sc.noise_rms_v,
+                               sc.pressure_gain_pa_v * sc.noise_rms_v, 0.0);
+  const auto measured = rest_noise_spectra(rest, dt, aw, block, bins);
+  const auto declared = declared_noise_spectra(sc, aw, block, bins);
+  ASSERT_TRUE(measured.measured);
+  ASSERT_FALSE(declared.measured);
+  double mf = 0, ma = 0;
+  for (std::size_t k = 1; k < bins; ++k) {
+    mf += measured.force[k] / declared.force[k];
+    ma += measured.accel[k] / declared.accel[k];
+  }
+  // 7 half-overlapping segments x ~200 Welch bins averaged: a few percent.
+  EXPECT_NEAR(mf / (bins - 1), 1.0, 0.05);
+  EXPECT_NEAR(ma / (bins - 1), 1.0, 0.05);
+  EXPECT_THROW((void)rest_noise_spectra(white_rest(10, 1, 1, 1), dt, aw, block, bins),
+               std::invalid_argument);
+}
+
+IdentificationSettings short_settings() {
+  IdentificationSettings s;
+  s.blocks = 4;
+  s.block_duration_s = 5.0;
+  s.band_lo_hz = 0.5;
+  s.estimator = Estimator::kAuto;
+  return s;
+}
+
+TEST(NoiseFloor, AutoChoosesHvWithNoiseAndSaysWhy) {
+  const plant::PlantParams p;
+  io::SimulatedPlant plant(p, {true, 3});
+  const auto res = identify(plant, short_settings(), p);
+  const auto& q = res.quality;
+  EXPECT_EQ(q.estimator_used, Estimator::kHv);
+  EXPECT_NE(q.estimator_reason.find("auto chose Hv"), std::string::npos) << q.estimator_reason;
+  EXPECT_NE(q.estimator_reason.find("noise floor measured at rest"), std::string::npos);
+  // The sensor-noise parts of the floor (Table 1: 2.8 mV x gain) are what the rest record
+  // shows where nothing else moves: displacement 42 um, spool 0.50 um (the valve noise moves
+  // the spool by 0.035 um rms only, in quadrature). The acceleration and pressures also carry
+  // the oil column's real response to the valve noise, so they read at least the sensor noise.
+  ASSERT_TRUE(q.noise_floor.measured);
+  const auto& s = p.sensors;
+  EXPECT_NEAR(q.noise_floor.displacement_rms_m / (s.displacement_gain_m_v * s.noise_rms_v), 1.0,
+              0.05);
+  EXPECT_NEAR(q.noise_floor.spool_rms_m / (s.spool_gain_m_v * s.noise_rms_v), 1.0, 0.05);
+  EXPECT_GT(q.noise_floor.accel_rms_m_s2, 0.95 * s.accel_gain_m_s2_v * s.noise_rms_v);
+  EXPECT_GT(q.noise_floor.p1_rms_pa, 0.95 * s.pressure_gain_pa_v * s.noise_rms_v);
+  // Hv's noise ratio is measured, and within a factor 2 of the sensor chain's (the real motion
+  // at rest raises the acceleration floor more than the force floor).
+  const double chain = (s.accel_gain_m_s2_v * s.accel_gain_m_s2_v) /
+                       (2.0 * p.hydraulic.area_m2 * p.hydraulic.area_m2 * s.pressure_gain_pa_v *
+                        s.pressure_gain_pa_v);
+  EXPECT_GT(q.hv_kappa, 0.5 * chain);
+  EXPECT_LT(q.hv_kappa, 2.0 * chain);
+  // Bands cover the identification band; SNR falls towards low frequency, as the coherence.
+  ASSERT_GE(q.bands.size(), 4u);
+  EXPECT_EQ(q.bands.front().lo_hz, 0.5);
+  EXPECT_EQ(q.bands.back().hi_hz, 100.0);
+  EXPECT_LT(q.bands.front().force_snr_db, q.bands[2].force_snr_db);
+  EXPECT_LT(q.bands.front().mean_coherence, q.bands[2].mean_coherence);
+  EXPECT_GT(q.bands.front().h1_bias, 0.01);  // what made auto choose Hv
+  for (const auto& b : q.bands) EXPECT_GT(b.excitation_rms_v, 0.0);
+  EXPECT_NEAR(q.excitation_peak_v, 0.02, 1e-12);
+}
+
+TEST(NoiseFloor, AutoChoosesH1WithoutNoise) {
+  const plant::PlantParams p;
+  io::SimulatedPlant plant(p);
+  const auto res = identify(plant, short_settings(), p);
+  const auto& q = res.quality;
+  EXPECT_EQ(q.estimator_used, Estimator::kH1);
+  EXPECT_NE(q.estimator_reason.find("auto chose H1"), std::string::npos) << q.estimator_reason;
+  EXPECT_EQ(q.noise_floor.accel_rms_m_s2, 0.0);
+  for (const auto& b : q.bands) {
+    EXPECT_EQ(b.h1_bias, 0.0);
+    EXPECT_EQ(b.force_snr_db, 200.0);  // "no measurable noise"
+  }
+  // Without a rest record auto reads the declared chain (2.8 mV): Hv, and it says so.
+  auto s = short_settings();
+  s.rest_duration_s = 0.0;
+  const auto res0 = identify(plant, s, p);
+  EXPECT_FALSE(res0.quality.noise_floor.measured);
+  EXPECT_EQ(res0.quality.estimator_used, Estimator::kHv);
+  EXPECT_NE(res0.quality.estimator_reason.find("sensor chain declares"), std::string::npos);
+}
+
+TEST(NoiseFloor, ExplicitEstimatorIsKept) {
+  const plant::PlantParams p;
+  io::SimulatedPlant plant(p, {true, 3});
+  auto s = short_settings();
+  s.estimator = Estimator::kH1;
+  const auto res = identify(plant, s, p);
+  EXPECT_EQ(res.quality.estimator_used, Estimator::kH1);
+  EXPECT_EQ(res.quality.estimator_reason, "H1, as requested");
+  EXPECT_EQ(res.quality.hv_kappa, 0.0);
+}
+
+}  // namespace
+}  // namespace shakelab::sysid
