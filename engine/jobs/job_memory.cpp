@@ -81,7 +81,9 @@ std::size_t prepared_job_bytes(const rt::Job& job) {
 MemoryEstimate identification_memory(const sysid::IdentificationSettings& s, double dt_s,
                                      std::size_t settle) {
   const std::size_t nb = sysid::block_samples(s, dt_s);
-  const std::size_t N = nb * static_cast<std::size_t>(std::max(s.blocks, 0));
+  // The rest record of the noise floor (issue 19) is played and recorded ahead of the blocks.
+  const std::size_t N =
+      nb * static_cast<std::size_t>(std::max(s.blocks, 0)) + sysid::rest_samples(s, dt_s);
   const std::size_t n = N + settle;
   Peak p;
   p.e.job_bytes = N * kSetpoint + kRecorded * n * kD;
