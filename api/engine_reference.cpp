@@ -79,10 +79,10 @@ jobs::RunInputs run_inputs(const SpecDocument& spec, double dt_s, const SpecLimi
   in.band_hi_hz = ref.band.hi_hz;
   in.rest_to_rest = ref.rest_to_rest;
   // The seismic path (issue 15): below 1 Hz the rigid-mass impedance instead of a noisy
-  // identification, and Eq 19's velocity term from the reference (noise-free; with the
-  // estimate it cost El Centro 1.6 % of its rms below 3 Hz, measured).
+  // identification. (Eq 19's F2 from the reference velocity, which cost El Centro 1.6 % of its
+  // rms below 3 Hz with the estimate, is the improved variant's default for every reference:
+  // controller.if_shaping.f2_reference_velocity.)
   in.low_frequency_model = ref.rest_to_rest;
-  in.fl_velocity_from_reference = ref.rest_to_rest;
   in.controller = spec.controller.config;
   in.level_scale = level_gain(spec.level_db);
   if (spec.controller.config.kind == control::ControllerKind::kOpenLoop)

@@ -190,7 +190,7 @@ void parse_if_shaping(const json& body, const std::string& p, const SpecLimits& 
   expect_object(body, p);
   reject_unknown_keys(body, p,
                       {"advance_samples", "smoothing_rel_halfwidth", "smoothing_from_hz",
-                       "coherence_weighted", "fit_order"});
+                       "coherence_weighted", "fit_order", "f2_reference_velocity"});
   auto range = [&](const char* key, double& v, double lo, double hi, const char* unit) {
     const std::string q = p + "/" + key;
     v = value_or<double>(body, q, v);
@@ -204,6 +204,8 @@ void parse_if_shaping(const json& body, const std::string& p, const SpecLimits& 
   range("smoothing_from_hz", s.smoothing_from_hz, 0.0, limits.nyquist_hz(), " Hz");
   s.coherence_weighted = value_or<bool>(body, p + "/coherence_weighted", s.coherence_weighted);
   s.fit_order = value_or<int>(body, p + "/fit_order", s.fit_order);
+  s.f2_reference_velocity =
+      value_or<bool>(body, p + "/f2_reference_velocity", s.f2_reference_velocity);
   if (s.fit_order != 0 && s.fit_order != 2) {
     fail(p + "/fit_order", p + "/fit_order = " + std::to_string(s.fit_order) +
                                " must be 0 (moving average) or 2 (local quadratic)");
@@ -215,14 +217,16 @@ json to_json(const control::IfShaping& s) {
           {"smoothing_rel_halfwidth", s.smoothing_rel_halfwidth},
           {"smoothing_from_hz", s.smoothing_from_hz},
           {"coherence_weighted", s.coherence_weighted},
-          {"fit_order", s.fit_order}};
+          {"fit_order", s.fit_order},
+          {"f2_reference_velocity", s.f2_reference_velocity}};
 }
 
 bool same(const control::IfShaping& a, const control::IfShaping& b) {
   return a.advance_samples == b.advance_samples &&
          a.smoothing_rel_halfwidth == b.smoothing_rel_halfwidth &&
          a.smoothing_from_hz == b.smoothing_from_hz &&
-         a.coherence_weighted == b.coherence_weighted && a.fit_order == b.fit_order;
+         a.coherence_weighted == b.coherence_weighted && a.fit_order == b.fit_order &&
+         a.f2_reference_velocity == b.f2_reference_velocity;
 }
 
 ControllerSpec parse_controller(const json& body, const SpecLimits& limits) {

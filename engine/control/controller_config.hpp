@@ -47,6 +47,15 @@ struct IfShaping {
   /// the parabola's larger variance cost more than its smaller bias (0.0157 against 0.0149
   /// m/s^2 at 40-80 Hz dominated, same runs as above).
   int fit_order = 0;
+  /// Eq 19's F2 = -beta Aw^2 v (1/V1 + 1/V2) cancels the oil column's reaction to the piston's
+  /// velocity. true: with the reference velocity (the motion the drive was computed for), so
+  /// any deviation v - v_ref is left to the oil column, which then acts as a spring of
+  /// stiffness 2 beta Aw^2/v0 (24 Hz with the moving mass) pulling the table back onto the
+  /// reference: feedback from the physics, with no sensor noise in it. false: with the
+  /// velocity estimate (complementary filter of x and a), as the paper writes Eq 19, which
+  /// cancels that spring and leaves the table a free mass under the FL law.
+  /// (Not an IF parameter: an improved-variant choice of the FL law, kept with the others.)
+  bool f2_reference_velocity = true;
 };
 
 struct ControllerConfig {

@@ -21,6 +21,8 @@ FlTvcOptions FlTvcOptions::from_config(const ControllerConfig& cfg, double dt_s)
   o.tvc_enabled = cfg.kind == ControllerKind::kFlTvc;
   o.gains = cfg.tvc;
   o.variant = cfg.variant;
+  o.f2_reference_velocity =
+      cfg.variant == Variant::kImproved && cfg.if_shaping.f2_reference_velocity;
   return o;
 }
 
@@ -53,10 +55,10 @@ double FlTvcController::update(const io::Measurements& m, double velocity_m_s,
   const double v_hat = velocity_m_s;
   const bool positive =
       options_.branch == BranchSource::kMeasuredSpool ? m.spool_m >= 0.0 : y_prev_m_ >= 0.0;
-  const double v_fl = options_.fl_velocity_from_reference ? sp.v_ref_m_s : v_hat;
-  const FlTerms terms = fl_terms(params_, positive, m.x_m, v_fl, m.p1_pa, m.p2_pa);
-  const double y_des = fl_spool_demand(params_, terms, sp.dp_des_n_s);  // Eq 19
-  const double dy_des = bdf4_.update(y_des);                            // Eq 21
+  const double v_f2 = options_.f2_reference_velocity ? sp.v_ref_m_s : v_hat;
+  const FlTerms terms = fl_terms(params_, positive, m.x_m, v_f2, m.p1_pa, m.p2_pa);  // Eqs 12-18
+  const double y_des = fl_spool_demand(params_, terms, sp.dp_des_n_s);               // Eq 19
+  const double dy_des = bdf4_.update(y_des);                                         // Eq 21
   const double u_tvc = options_.tvc_enabled ? tvc_voltage(options_.gains, sp.d_ref_m, sp.v_ref_m_s,
                                                           sp.a_ref_m_s2, m.x_m, v_hat, m.a_m_s2)
                                             : 0.0;  // Eq 24

@@ -35,12 +35,12 @@ struct FlTvcOptions {
   /// gains 1/0.5/0.25).
   Variant variant = Variant::kPaper;
   /// Velocity in Eq 19's F2 (the flow the piston's motion takes, -beta Aw^2 v (1/V1 + 1/V2)):
-  /// false = the estimate v_hat, true = the setpoint's reference velocity. F2 is large (the
-  /// hydraulic stiffness 2 beta Aw^2 / v0 = 1.2e8 N/m times v), so the estimate's sensor noise
-  /// (tens of um/s around the estimator's crossover) becomes a force-rate noise of thousands of
-  /// N/s that the TVC can only partly reject; the reference velocity is noise-free and, the
-  /// table tracking it to about 1 %, leaves a small repeatable error that pre-runs remove.
-  bool fl_velocity_from_reference = false;
+  /// false = the estimate v_hat (the paper), true = the setpoint's reference velocity. With the
+  /// reference the oil column's reaction to v - v_ref stays and pulls the table onto the
+  /// reference (hydraulic stiffness 2 beta Aw^2 / v0 = 1.2e8 N/m), and the estimate's sensor
+  /// noise stays out of F2. from_config sets it from IfShaping::f2_reference_velocity for the
+  /// improved variant only.
+  bool f2_reference_velocity = false;
 
   /// kFlTvc -> TVC on, kFl -> off; anything else throws std::invalid_argument.
   static FlTvcOptions from_config(const ControllerConfig& cfg, double dt_s);

@@ -152,9 +152,8 @@ std::unique_ptr<rt::Job> build_run_job(const RunInputs& in, const KnownPlant& kn
       const auto fl = control::FlParams::from_estimate(
           ident->hydraulics, known.chamber_volume_m3, known.supply_pressure_pa,
           known.return_pressure_pa, known.valve_limit_v);
-      auto options = control::FlTvcOptions::from_config(in.controller, known.dt_s);
-      options.fl_velocity_from_reference = in.fl_velocity_from_reference;
-      job->controller = std::make_unique<control::FlTvcController>(fl, options);
+      job->controller = std::make_unique<control::FlTvcController>(
+          fl, control::FlTvcOptions::from_config(in.controller, known.dt_s));
       job->has_reference_motion = true;
       job->stop_actuation = rt::StopActuation::kForceRate;
       break;

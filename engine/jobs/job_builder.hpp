@@ -39,9 +39,6 @@ struct RunInputs {
   /// fl/fl_tvc: below the band the identification resolves, use the rigid-mass impedance fitted
   /// to its good lines (control/low_frequency_if.hpp) instead of the coherence-shrunk IF.
   bool low_frequency_model = false;
-  /// fl/fl_tvc: Eq 19's velocity term from the reference velocity instead of the estimate
-  /// (control::FlTvcOptions::fl_velocity_from_reference).
-  bool fl_velocity_from_reference = false;
   control::ControllerConfig controller;
   /// For classical iterations after the first and for open_loop: the voltage drive to play.
   std::vector<double> drive_v;

@@ -351,6 +351,7 @@ void read_controller(Section s, ControllerDefaults& c) {
     g.get("smoothing_from_hz", f.smoothing_from_hz);
     g.get("coherence_weighted", f.coherence_weighted);
     g.get("fit_order", f.fit_order);
+    g.get("f2_reference_velocity", f.f2_reference_velocity);
     g.finish();
     try {
       control::validate(f);

@@ -42,6 +42,7 @@ struct Args {
   double corner_hz = 15.9;
   double amplitude_v = 0.02;
   double kd = 1.0, kv = 0.5, ka = 0.25;
+  int f2_ref = 1;
 };
 
 class TruthPlant final : public io::Plant {
@@ -177,6 +178,8 @@ int main(int argc, char** argv) {
       a.kv = parse_d(v);
     else if (k == "--kd")
       a.kd = parse_d(v);
+    else if (k == "--f2-ref")
+      a.f2_ref = std::atoi(v);
     else {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return 2;
@@ -283,6 +286,7 @@ int main(int argc, char** argv) {
     in.controller.if_shaping.smoothing_from_hz = a.smoothing_from;
     in.controller.if_shaping.coherence_weighted = a.coherence_weighted != 0;
     in.controller.if_shaping.fit_order = a.fit_order;
+    in.controller.if_shaping.f2_reference_velocity = a.f2_ref != 0;
     in.limits = limits;
     auto job = jobs::build_run_job(in, known, &ident, 2);
     TruthPlant tp(plant);

@@ -103,7 +103,7 @@ std::vector<double> band_rms(const std::vector<double>& e, double dt) {
 bool g_run_noise = true;
 bool g_rest = true;
 bool g_lf = true;
-bool g_vref = false;
+bool g_vref = true;  // the service default (controller.if_shaping.f2_reference_velocity)
 
 Outcome run(io::SimulatedPlant& plant, const jobs::RunInputs& in, const jobs::KnownPlant& known,
             const sysid::IdentificationResult& ident, std::uint64_t seed) {
@@ -259,7 +259,7 @@ int main(int argc, char** argv) {
     in.band_lo_hz = 0.5 * ac.corner_hz;
     in.rest_to_rest = g_rest;
     in.low_frequency_model = g_lf;
-    in.fl_velocity_from_reference = g_vref;
+    in.controller.if_shaping.f2_reference_velocity = g_vref;
     const auto model = g_lf ? control::extend_low_frequency(ident.response) : ident.response;
     in.band_hi_hz = std::min(0.45 / rdt, 0.45 / dt);
     in.controller.kind = control::ControllerKind::kFlTvc;
