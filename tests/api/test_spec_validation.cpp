@@ -276,20 +276,27 @@ TEST(SpecValidation, IfShaping) {
       {"weighting not bool", ctl(R"({"kind": "fl_tvc", "variant": "improved",
                "if_shaping": {"coherence_weighted": "yes"}})"),
        "/controller/if_shaping/coherence_weighted"},
+      {"f2 velocity not bool", ctl(R"({"kind": "fl_tvc", "variant": "improved",
+               "if_shaping": {"f2_reference_velocity": 1}})"),
+       "/controller/if_shaping/f2_reference_velocity"},
       {"paper variant", ctl(R"({"kind": "fl_tvc", "variant": "paper", "if_shaping": {}})"), p},
       {"classical", ctl(R"({"kind": "classical", "if_shaping": {}})"), p},
   });
   SpecLimits l = kLimits;
   l.default_if_shaping.smoothing_rel_halfwidth = 0.05;
   const auto s = parse_spec(ctl(R"({"kind": "fl_tvc", "variant": "improved",
-                                     "if_shaping": {"smoothing_from_hz": 30, "fit_order": 2}})"),
+                                     "if_shaping": {"smoothing_from_hz": 30, "fit_order": 2,
+                                                    "f2_reference_velocity": false}})"),
                             l);
   const auto& f = s.controller.config.if_shaping;
   EXPECT_EQ(f.smoothing_from_hz, 30.0);
   EXPECT_EQ(f.fit_order, 2);
   EXPECT_EQ(f.smoothing_rel_halfwidth, 0.05);  // the configured default where not given
+  EXPECT_FALSE(f.f2_reference_velocity);
+  EXPECT_TRUE(control::IfShaping{}.f2_reference_velocity);  // the default
   const json j = to_json(s);
   EXPECT_EQ(j["controller"]["if_shaping"]["smoothing_from_hz"], 30.0);
+  EXPECT_EQ(j["controller"]["if_shaping"]["f2_reference_velocity"], false);
   EXPECT_TRUE(parse_spec(j, l) == s);
 }
 
