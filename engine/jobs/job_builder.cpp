@@ -63,8 +63,8 @@ rt::StopModel stop_model_from(const sysid::IdentificationResult& ident, const Kn
   const auto& r = ident.response;
   std::vector<double> masses;
   for (std::size_t k = 0; k < r.freq_hz.size() && k < r.af.size(); ++k) {
-    const bool coherent = k < r.coherence.size() &&
-                          r.coherence[k] >= ident.settings.coherence_floor;
+    const bool coherent =
+        k < r.coherence.size() && r.coherence[k] >= ident.settings.coherence_floor;
     if (r.freq_hz[k] >= 0.5 && r.freq_hz[k] <= 2.0 && coherent && std::abs(r.af[k]) > 0.0) {
       masses.push_back(1.0 / std::abs(r.af[k]));
     }
@@ -92,7 +92,6 @@ void require_identification(const sysid::IdentificationResult* ident, const char
     throw std::invalid_argument(m.str());
   }
 }
-
 
 }  // namespace
 
@@ -144,10 +143,11 @@ std::unique_ptr<rt::Job> build_run_job(const RunInputs& in, const KnownPlant& kn
       const auto dp =
           !in.fl_drive_n_s.empty()
               ? in.fl_drive_n_s
-              : control::fl_drive(
-                    a, known.dt_s,
-                    improved ? control::shape_response(response, known.dt_s, in.controller.if_shaping) : response,
-                    convolution_of(in.controller.variant));
+              : control::fl_drive(a, known.dt_s,
+                                  improved ? control::shape_response(response, known.dt_s,
+                                                                     in.controller.if_shaping)
+                                           : response,
+                                  convolution_of(in.controller.variant));
       job->setpoints = control::make_fl_setpoints(a, motion.velocity, motion.displacement, dp);
       const auto fl = control::FlParams::from_estimate(
           ident->hydraulics, known.chamber_volume_m3, known.supply_pressure_pa,

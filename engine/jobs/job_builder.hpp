@@ -11,10 +11,10 @@
 #include <vector>
 
 #include "engine/control/controller_config.hpp"
-#include "engine/jobs/played_reference.hpp"
 #include "engine/control/drive.hpp"
-#include "engine/plant/plant_params.hpp"
+#include "engine/jobs/played_reference.hpp"
 #include "engine/jobs/run_metrics.hpp"
+#include "engine/plant/plant_params.hpp"
 #include "engine/rt/job.hpp"
 #include "engine/sysid/identification_record.hpp"
 #include "engine/sysid/identification_result.hpp"

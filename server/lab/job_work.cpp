@@ -186,9 +186,10 @@ JobEnd JobWork::run(std::int64_t id, JobControl& control) {
   const double dt = cfg_.plant.dt_s;
   jobs::RunInputs in = api::run_inputs(spec, dt, spec_limits(cfg_));
   in.level_scale = api::level_gain(rec->level_db);  // the run's level (POST /runs level_db)
-  // A conditioned record already rests at both ends; fading its acceleration would break that.
-  in.fade_in_s = in.rest_to_rest ? 0.0 : cfg_.controller.fade_in_s;
-  in.fade_out_s = in.rest_to_rest ? 0.0 : cfg_.controller.fade_out_s;
+  // One fade policy (jobs::played_reference): a reference at rest at both ends, a conditioned
+  // record among them, is played as given; any other is faded rest-to-rest.
+  in.fade_in_s = cfg_.controller.fade_in_s;
+  in.fade_out_s = cfg_.controller.fade_out_s;
   in.rest_tolerance = cfg_.controller.rest_tolerance;
   in.limits = interlock_limits(cfg_);
   in.limits.rms_abort_m_s2 = spec.acceptance.abort_accel_error_rms_m_s2.value_or(0.0);
