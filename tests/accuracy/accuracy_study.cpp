@@ -45,24 +45,6 @@ struct Args {
   int f2_ref = 1;
 };
 
-class TruthPlant final : public io::Plant {
- public:
-  explicit TruthPlant(io::SimulatedPlant& p) : p_(p) {}
-  void reset() override { p_.reset(); }
-  [[nodiscard]] io::Measurements read() const noexcept override { return p_.read(); }
-  void write(double v) noexcept override {
-    a_.push_back(p_.true_table_accel_m_s2());
-    p_.write(v);
-  }
-  void advance() noexcept override { p_.advance(); }
-  [[nodiscard]] double dt_s() const noexcept override { return p_.dt_s(); }
-  [[nodiscard]] io::PlantKind kind() const noexcept override { return p_.kind(); }
-  std::vector<double> a_;
-
- private:
-  io::SimulatedPlant& p_;
-};
-
 struct Bands {
   double total = 0;
   double b[5] = {0, 0, 0, 0, 0};
@@ -289,15 +271,13 @@ int main(int argc, char** argv) {
     in.controller.if_shaping.f2_reference_velocity = a.f2_ref != 0;
     in.limits = limits;
     auto job = jobs::build_run_job(in, known, &ident, 2);
-    TruthPlant tp(plant);
-    tp.a_.reserve(job->max_cycles(dt));
     plant.set_noise({a.run_noise, seed * 104729 + 3});
     plant.reset();
-    const auto st = rt::run_blocking(tp, *job, cfg);
+    const auto st = rt::run_blocking(plant, *job, cfg);
     const std::size_t n = job->samples_executed;
     std::vector<double> e(n), em(n);
     for (std::size_t i = 0; i < n; ++i) {
-      e[i] = job->recording.aref[i] - tp.a_[i];
+      e[i] = job->recording.aref[i] - job->recording.a_true[i];  // the loop records the truth
       em[i] = job->recording.err[i];
     }
     const Bands bt = band_rms(e, dt), bm = band_rms(em, dt);

@@ -35,25 +35,6 @@ using namespace shakelab;
 
 namespace {
 
-// Records the simulator's true table acceleration beside the loop's own recording.
-class Truth final : public io::Plant {
- public:
-  Truth(io::SimulatedPlant& p, std::size_t n) : p_(p) { a_.reserve(n); }
-  void reset() override { p_.reset(); }
-  [[nodiscard]] io::Measurements read() const noexcept override { return p_.read(); }
-  void write(double v) noexcept override {
-    if (a_.size() < a_.capacity()) a_.push_back(p_.true_table_accel_m_s2());
-    p_.write(v);
-  }
-  void advance() noexcept override { p_.advance(); }
-  [[nodiscard]] double dt_s() const noexcept override { return p_.dt_s(); }
-  [[nodiscard]] io::PlantKind kind() const noexcept override { return p_.kind(); }
-  std::vector<double> a_;
-
- private:
-  io::SimulatedPlant& p_;
-};
-
 std::vector<double> read_at2(const std::string& path, double& dt) {
   std::ifstream f(path);
   std::string line;
@@ -110,21 +91,20 @@ Outcome run(io::SimulatedPlant& plant, const jobs::RunInputs& in, const jobs::Kn
   auto job = jobs::build_run_job(in, known, &ident, 1);
   plant.set_noise({g_run_noise, seed});
   plant.reset();
-  Truth t(plant, job->max_cycles(known.dt_s));
   rt::LoopConfig cfg;
   cfg.pacing = rt::Pacing::kFast;
   cfg.lock_memory = false;
-  const auto st = rt::run_blocking(t, *job, cfg);
+  const auto st = rt::run_blocking(plant, *job, cfg);
   Outcome o;
   o.completed = st == rt::JobStatus::kCompleted;
-  const std::size_t n = std::min(job->samples_executed, t.a_.size());
-  const auto& r = job->recording;
+  const auto& r = job->recording;  // the loop records the simulator's truth in a_true
+  const std::size_t n = std::min(job->samples_executed, r.a_true.size());
   std::vector<double> et(n), em(n);
   o.aref.assign(r.aref.begin(), r.aref.begin() + n);
   o.a_meas.assign(r.a.begin(), r.a.begin() + n);
-  o.a_true.assign(t.a_.begin(), t.a_.begin() + n);
+  o.a_true.assign(r.a_true.begin(), r.a_true.begin() + n);
   for (std::size_t i = 0; i < n; ++i) {
-    et[i] = r.aref[i] - t.a_[i];
+    et[i] = r.aref[i] - r.a_true[i];
     em[i] = r.err[i];
   }
   const double rr = signal::rms(o.aref);
