@@ -51,9 +51,15 @@ Verdict run_verdict(const rt::Job& job, const RunMetrics& m, const Criteria& c, 
       v.reasons.push_back(std::string("the run ended ") + rt::to_string(job.status) +
                           " on the loop");
   }
-  if (c.accel_error_rms_m_s2 && m.accel_error_rms_m_s2 > *c.accel_error_rms_m_s2) {
-    v.reasons.push_back("RMS acceleration error " + num(m.accel_error_rms_m_s2) +
-                        " m/s^2 is above the acceptance threshold " + num(*c.accel_error_rms_m_s2) +
+  // Judged against the reference as played and as the user gave it (issue 19: a fade the
+  // server applied is no excuse), whichever is worse; they are equal for a reference played as
+  // given.
+  const bool given_worse = m.accel_error_rms_given_m_s2 > m.accel_error_rms_m_s2;
+  const double rms = given_worse ? m.accel_error_rms_given_m_s2 : m.accel_error_rms_m_s2;
+  if (c.accel_error_rms_m_s2 && rms > *c.accel_error_rms_m_s2) {
+    v.reasons.push_back("RMS acceleration error " + num(rms) +
+                        (given_worse ? " m/s^2 against the reference as given" : " m/s^2") +
+                        " is above the acceptance threshold " + num(*c.accel_error_rms_m_s2) +
                         " m/s^2");
   }
   // The spectra compare the measured acceleration with the reference as played, over the

@@ -40,6 +40,21 @@ TEST(Verdict, CompletedRunAboveItsThresholdFailsAndSaysByHowMuch) {
             "0.2 m/s^2");
 }
 
+TEST(Verdict, AFadedReferenceIsJudgedAgainstTheReferenceAsGivenToo) {
+  // Played 0.1 off the faded reference, 0.3 off the one the user gave (issue 19): it fails.
+  const auto j = job_of(rt::JobStatus::kCompleted, 10);
+  RunMetrics m;
+  m.accel_error_rms_m_s2 = 0.1;
+  m.accel_error_rms_given_m_s2 = 0.3;
+  const auto v = run_verdict(j, m, {0.2}, kDt);
+  EXPECT_EQ(v.passed, std::optional<bool>(false));
+  ASSERT_EQ(v.reasons.size(), 1u);
+  EXPECT_EQ(v.reasons[0], "RMS acceleration error 0.3 m/s^2 against the reference as given is "
+                          "above the acceptance threshold 0.2 m/s^2");
+  m.accel_error_rms_given_m_s2 = 0.1;  // played as given: the same figure, a pass
+  EXPECT_EQ(run_verdict(j, m, {0.2}, kDt).passed, std::optional<bool>(true));
+}
+
 TEST(Verdict, CompletedRunWithoutCriterionClaimsNothing) {
   const auto v = run_verdict(job_of(rt::JobStatus::kCompleted, 10), {}, {}, kDt);
   EXPECT_FALSE(v.passed.has_value());
