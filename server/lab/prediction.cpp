@@ -2,6 +2,7 @@
 
 #include "api/engine_reference.hpp"
 #include "api/problem.hpp"
+#include "engine/jobs/played_reference.hpp"
 #include "server/lab/settings.hpp"
 
 namespace shakelab::server::lab {
@@ -20,15 +21,20 @@ std::optional<jobs::Prediction> Predictor::predict(const api::SpecDocument& spec
                                                    double level_db) const {
   if (!predictable(spec)) return std::nullopt;
   const double dt = cfg_.plant.dt_s;
-  auto ref = api::built_reference(spec, dt, spec_limits(cfg_));
+  const auto ref = api::built_reference(spec, dt, spec_limits(cfg_));
+  // What the run will play (jobs::played_reference: as given when it rests at both ends, else
+  // faded rest-to-rest), not the record as given: a record that starts moving is faded in.
+  auto played =
+      jobs::played_reference(ref.a_m_s2, dt, cfg_.controller.fade_in_s, cfg_.controller.fade_out_s,
+                             cfg_.controller.rest_tolerance, ref.band.lo_hz, ref.band.hi_hz);
   const double g = api::level_gain(level_db);
-  for (double& v : ref.a_m_s2) v *= g;
+  for (double& v : played.a_m_s2) v *= g;
   jobs::PredictionLimits lim;
   lim.interlocks = interlock_limits(cfg_);
   lim.accel_noise_rms_m_s2 = cfg_.plant.sensors.noise_rms_v * cfg_.plant.sensors.accel_gain_m_s2_v;
   control::TvcGains gains = spec.controller.config.tvc;
   if (spec.controller.config.kind == control::ControllerKind::kFl) gains = {0.0, 0.0, 0.0};
-  return jobs::predict_run(ref.a_m_s2, ident, jobs::KnownPlant::from(cfg_.plant), lim, gains);
+  return jobs::predict_run(played.a_m_s2, ident, jobs::KnownPlant::from(cfg_.plant), lim, gains);
 }
 
 nlohmann::json Predictor::json(std::int64_t spec_id, const api::PredictionQuery& q) const {
