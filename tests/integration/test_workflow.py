@@ -36,9 +36,11 @@ def test_run_completes_with_metrics(lab, finished_run):
     assert m["reference_peak_accel_m_s2"] == pytest.approx(5.0, rel=1e-6)
     assert 0 < m["peak_displacement_m"] < 0.14
     assert [b["band_hz"] for b in m["band_rms_error_m_s2"]][0] == [0.0, 1.0]
-    # Per-band RMS errors are a Parseval split of the total: their squares add up to it.
+    # Per-band RMS errors are a Parseval split of the total over 0-200 Hz: their squares add up
+    # to it less what lies above 200 Hz (0.4 % of the energy in this noise-free run since
+    # Eq 19's F2 takes the reference velocity, issue 19; 0.2 % before).
     total = math.sqrt(sum(b["rms_m_s2"] ** 2 for b in m["band_rms_error_m_s2"]))
-    assert total == pytest.approx(m["accel_error_rms_m_s2"], rel=1e-3)
+    assert 0.99 * m["accel_error_rms_m_s2"] <= total <= m["accel_error_rms_m_s2"] * (1 + 1e-9)
 
 
 def test_rms_error_equals_rms_of_archived_err(lab, finished_run):

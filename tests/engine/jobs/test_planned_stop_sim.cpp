@@ -53,7 +53,8 @@ struct Outcome {
   double final_true_x = 0.0, final_true_v = 0.0;
 };
 
-Outcome run(control::ControllerKind kind, bool noise, double abort_at_s, double fade_s) {
+Outcome run(control::ControllerKind kind, bool noise, double abort_at_s, double fade_s,
+            bool f2_reference_velocity = true) {
   const plant::PlantParams pp;
   const KnownPlant known = KnownPlant::from(pp);
   const sysid::IdentificationResult ident = testing::analytic_identification(pp);
@@ -63,6 +64,7 @@ Outcome run(control::ControllerKind kind, bool noise, double abort_at_s, double 
   in.a_ref_m_s2 = signal::random_reference(rs);
   in.controller.kind = kind;
   in.controller.variant = control::Variant::kImproved;
+  in.controller.if_shaping.f2_reference_velocity = f2_reference_velocity;
   in.fade_in_s = in.fade_out_s = fade_s;
   in.limits.frozen_cycles = 2000;
   Outcome out;
@@ -77,7 +79,7 @@ Outcome run(control::ControllerKind kind, bool noise, double abort_at_s, double 
   return out;
 }
 
-void expect_gentle_stop(const Outcome& o, const char* name) {
+void expect_gentle_stop(const Outcome& o, const char* name, double max_saturated_s = 0.0) {
   const rt::Job& j = *o.job;
   ASSERT_EQ(j.status, rt::JobStatus::kAborted);
   const auto s = stop_metrics(j, 1e-4);
@@ -93,10 +95,17 @@ void expect_gentle_stop(const Outcome& o, const char* name) {
       s->peak_accel_true_m_s2.value_or(NAN), s->valve_saturated_s, s->duration_s,
       s->final_displacement_m, o.max_abs_x);
   const double limit = j.limits.stop_accel_limit_m_s2;
+  for (std::size_t i = j.abort.at_sample; i < j.recording.samples; ++i) {
+    if (std::abs(j.recording.u[i]) >= j.limits.valve_limit_v) {
+      std::printf("  at the valve limit from %.4f s (%zu cycles after the trip)\n",
+                  static_cast<double>(i) * 1e-4, i - j.abort.at_sample);
+      break;
+    }
+  }
   EXPECT_FALSE(s->above_limit);
   EXPECT_LE(s->peak_stop_accel_m_s2, limit) << "measured";
   EXPECT_LE(*s->peak_stop_accel_true_m_s2, limit) << "true";
-  EXPECT_EQ(s->valve_saturated_s, 0.0);
+  EXPECT_LE(s->valve_saturated_s, max_saturated_s + 1e-12);
   EXPECT_LT(o.max_abs_x, j.end_stop_m - 0.005) << "never into the cushion";
   EXPECT_TRUE(j.abort.settled);
   EXPECT_LT(std::abs(o.final_true_x), 3e-3);
@@ -104,8 +113,9 @@ void expect_gentle_stop(const Outcome& o, const char* name) {
 }
 
 TEST(PlannedStopInSimulator, FlWithoutTvcDriftsIntoTheStrokeInterlock) {
-  // The issue's scenario: the service's fades (0.25 s), noise-free.
-  const Outcome o = run(control::ControllerKind::kFl, false, 1e9, 0.25);
+  // The issue's scenario: the service's fades (0.25 s), noise-free, and the paper's Eq 19 (F2
+  // from the velocity estimate), which leaves the table a free mass that drifts.
+  const Outcome o = run(control::ControllerKind::kFl, false, 1e9, 0.25, false);
   EXPECT_EQ(o.job->abort.trip.reason, rt::TripReason::kStroke);
   EXPECT_EQ(o.job->abort.mode, rt::StopMode::kWithReference);
   EXPECT_EQ(o.job->abort.actuation, rt::StopActuation::kForceRate);
@@ -114,17 +124,32 @@ TEST(PlannedStopInSimulator, FlWithoutTvcDriftsIntoTheStrokeInterlock) {
 }
 
 TEST(PlannedStopInSimulator, FlWithoutTvcWithNoise) {
-  const Outcome o = run(control::ControllerKind::kFl, true, 1e9, 0.25);
+  const Outcome o = run(control::ControllerKind::kFl, true, 1e9, 0.25, false);
   EXPECT_EQ(o.job->abort.trip.reason, rt::TripReason::kStroke);
   expect_gentle_stop(o, "FL, no TVC, noisy: stroke");
 }
 
+TEST(PlannedStopInSimulator, FlWithoutTvcHeldByTheOilColumnWithF2FromTheReference) {
+  // The improved default since issue 19: F2 from the reference velocity leaves the oil
+  // column's stiffness acting on v - v_ref, so FL alone no longer drifts into the interlock.
+  const Outcome o = run(control::ControllerKind::kFl, false, 1e9, 0.25);
+  EXPECT_EQ(o.job->status, rt::JobStatus::kCompleted);
+  std::printf("FL, no TVC, F2 from v_ref: %s, max |x| %.4f m\n", rt::to_string(o.job->status),
+              o.max_abs_x);
+  EXPECT_LT(o.max_abs_x, 0.1);
+}
+
+// With Eq 19's F2 from the reference velocity (the improved default since issue 19) the valve
+// touches its limit for one cycle 0.3 ms after the trip (measured; none with the paper's F2
+// from the estimate, same stop acceleration 0.58 m/s^2 true): the stop's reference velocity
+// enters F2 through the oil column's 1.2e8 N/m. Bounded here at 0.5 ms, as the realtime test
+// bounds it.
 TEST(PlannedStopInSimulator, OperatorAbortOfAnFlTvcRunAtFullLevel) {
   // 6 s into the 20 s reference, where the Hann window is at 80 % of its 25 m/s^2 peak.
   const Outcome o = run(control::ControllerKind::kFlTvc, true, 6.0, 0.25);
   EXPECT_EQ(o.job->abort.trip.reason, rt::TripReason::kOperator);
   EXPECT_NEAR(o.job->abort.t_s, 6.0, 2e-4);
-  expect_gentle_stop(o, "FL+TVC, noisy: operator");
+  expect_gentle_stop(o, "FL+TVC, noisy: operator", 0.0005);
 }
 
 TEST(PlannedStopInSimulator, OperatorAbortOfAClassicalRunAtFullLevel) {
