@@ -38,7 +38,7 @@ def test_run_completes_with_metrics(lab, finished_run):
     assert [b["band_hz"] for b in m["band_rms_error_m_s2"]][0] == [0.0, 1.0]
     # Per-band RMS errors are a Parseval split of the total over 0-200 Hz: their squares add up
     # to it less what lies above 200 Hz (0.4 % of the energy in this noise-free run since
-    # Eq 19's F2 takes the reference velocity, issue 19; 0.2 % before).
+    # Eq 19's F2 takes the reference velocity, issue 19; under 0.2 % before).
     total = math.sqrt(sum(b["rms_m_s2"] ** 2 for b in m["band_rms_error_m_s2"]))
     assert 0.99 * m["accel_error_rms_m_s2"] <= total <= m["accel_error_rms_m_s2"] * (1 + 1e-9)
 
