@@ -61,7 +61,7 @@ json complex_json(const std::vector<std::complex<double>>& v, int decimate) {
   return {{"re", std::move(re)}, {"im", std::move(im)}};
 }
 
-json job_json(const JobRef& j) { return {{"type", j.type}, {"id", j.id}}; }
+json job_json(const JobRef& j) { return {{"type", rt::to_string(j.kind)}, {"id", j.id}}; }
 
 }  // namespace
 
@@ -105,7 +105,7 @@ json to_json(const LoopFiguresView& l) {
 json to_json(const TableView& t) {
   json j = {{"state", t.state}, {"plant", t.plant}, {"pace", t.pace}};
   if (t.current_job) {
-    j["current_job"] = {{"type", t.current_job->job.type},
+    j["current_job"] = {{"type", rt::to_string(t.current_job->job.kind)},
                         {"id", t.current_job->job.id},
                         {"progress", t.current_job->progress},
                         {"elapsed_s", t.current_job->elapsed_s}};

@@ -14,6 +14,7 @@
 
 #include "api/query.hpp"
 #include "engine/rt/interlocks.hpp"
+#include "engine/rt/job.hpp"
 #include "engine/sysid/identification_result.hpp"
 
 namespace shakelab::api {
@@ -23,8 +24,9 @@ namespace shakelab::api {
 /// abort_detail of runs and the detail of interlock events.
 [[nodiscard]] std::string trip_detail(const rt::Trip& trip);
 
+/// A job as the API names it: `{"type":"identification"|"run","id":N}` (rt::to_string).
 struct JobRef {
-  std::string type;  ///< "identification" | "run"
+  rt::JobKind kind = rt::JobKind::kRun;
   std::int64_t id = 0;
 };
 [[nodiscard]] nlohmann::json to_json(const std::optional<JobRef>& job);

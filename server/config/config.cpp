@@ -365,7 +365,7 @@ void read_controller(Section s, ControllerDefaults& c) {
     s.fail(s.name("rest_tolerance"), "must be in [0, 1]");
 }
 
-void read_interlocks(Section s, InterlockSettings& c) {
+void read_interlocks(Section s, rt::InterlockLimits& c) {
   s.get("stroke_limit_m", c.stroke_limit_m);
   s.get("velocity_limit_m_s", c.velocity_limit_m_s);
   s.get("pressure_min_pa", c.pressure_min_pa);
@@ -433,6 +433,7 @@ Config parse_config(std::string_view text, const std::string& path) {
   if (top.has("interlocks")) read_interlocks(top.child("interlocks"), c.interlocks);
   if (top.has("telemetry")) read_telemetry(top.child("telemetry"), c.telemetry);
   top.finish();
+  c.interlocks.valve_limit_v = c.plant.hydraulic.valve_input_limit_v;
   validate_config(c);
   return c;
 }
@@ -445,6 +446,11 @@ void validate_config(const Config& c) {
     m << file << ": interlocks.stroke_limit_m: " << c.interlocks.stroke_limit_m
       << " m must lie inside the end stops at +/-" << end_stop << " m (v0/Aw)";
     throw std::runtime_error(m.str());
+  }
+  try {
+    c.interlocks.validate(end_stop, c.plant.dt_s);  // the engine's own rules, all of them
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(file + ": " + e.what());
   }
   const double nyquist = 0.5 / c.plant.dt_s;
   if (c.identification.band_hi_hz >= nyquist)

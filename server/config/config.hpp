@@ -7,6 +7,7 @@
 
 #include "engine/control/controller_config.hpp"
 #include "engine/plant/plant_params.hpp"
+#include "engine/rt/interlocks.hpp"
 #include "engine/sysid/identification_result.hpp"
 #include "server/config/io_config.hpp"
 
@@ -21,7 +22,7 @@ struct ServerSettings {
   std::string archive;
   std::string log_level = "info";
   std::string log_format = "text";  ///< text | json (one object per line)
-  std::string pace = "fast";  ///< fast | realtime
+  std::string pace = "fast";        ///< fast | realtime
   std::size_t body_limit_bytes = 32u << 20;
   double request_timeout_s = 30.0;
   /// Origins a browser may open the telemetry WebSocket from. "self" is the server's own
@@ -53,20 +54,6 @@ struct ControllerDefaults {
   control::IfShaping if_shaping;
 };
 
-struct InterlockSettings {
-  double stroke_limit_m = 0.14;
-  double velocity_limit_m_s = 1.2;
-  double pressure_min_pa = -1e5;
-  double pressure_max_pa = 3.0e7;
-  double saturation_time_s = 0.05;
-  double rms_window_s = 0.5;
-  int frozen_cycles = 2000;
-  int deadline_miss_cycles = 100;
-  double abort_fade_s = 0.5;
-  /// Peak deceleration of a planned stop whenever the remaining stroke allows it (issue 12).
-  double stop_accel_limit_m_s2 = 5.0;
-};
-
 struct TelemetrySettings {
   double frame_rate_hz = 25.0;
   double max_sample_rate_hz = 1000.0;
@@ -81,7 +68,9 @@ struct Config {
   IoUnitSettings io_unit;    ///< the emulator (shakelab io-unit)
   sysid::IdentificationSettings identification;
   ControllerDefaults controller;
-  InterlockSettings interlocks;
+  /// The engine's own limits (defaults typed once, in rt::InterlockLimits). valve_limit_v is
+  /// the plant's valve_input_limit_v and rms_abort_m_s2 each spec's: the file sets neither.
+  rt::InterlockLimits interlocks;
   TelemetrySettings telemetry;
   std::string source_file;  ///< the file it was read from, "" for built-in defaults
 };

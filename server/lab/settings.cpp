@@ -28,19 +28,8 @@ api::IdentificationLimits identification_limits(const Config& cfg) {
 }
 
 rt::InterlockLimits interlock_limits(const Config& cfg) {
-  const auto& c = cfg.interlocks;
-  rt::InterlockLimits l;
-  l.stroke_limit_m = c.stroke_limit_m;
-  l.velocity_limit_m_s = c.velocity_limit_m_s;
-  l.pressure_min_pa = c.pressure_min_pa;
-  l.pressure_max_pa = c.pressure_max_pa;
-  l.valve_limit_v = cfg.plant.hydraulic.valve_input_limit_v;
-  l.saturation_time_s = c.saturation_time_s;
-  l.rms_window_s = c.rms_window_s;
-  l.frozen_cycles = c.frozen_cycles;
-  l.deadline_miss_cycles = c.deadline_miss_cycles;
-  l.abort_fade_s = c.abort_fade_s;
-  l.stop_accel_limit_m_s2 = c.stop_accel_limit_m_s2;
+  rt::InterlockLimits l = cfg.interlocks;
+  l.valve_limit_v = cfg.plant.hydraulic.valve_input_limit_v;  // the plant's, even if edited
   return l;
 }
 

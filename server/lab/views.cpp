@@ -13,7 +13,7 @@ using nlohmann::json;
 
 namespace {
 
-api::JobRef job_ref(const JobTicket& t) { return api::JobRef{rt::to_string(t.kind), t.id}; }
+api::JobRef job_ref(const JobTicket& t) { return api::JobRef{t.kind, t.id}; }
 
 api::SpecView spec_view(const storage::SpecRecord& rec) {
   return api::SpecView{rec.id,
@@ -69,7 +69,8 @@ json run_json(const storage::RunRecord& rec) {
   // A run that did not complete never passes, whatever an older record says (issue 12).
   if (finished && rec.status != storage::RunStatus::kCompleted && j["metrics"].is_object())
     api::never_passes(j["metrics"], v.status + (rec.abort_detail ? ": " + *rec.abort_detail
-                                                 : rec.error ? ": " + *rec.error : ""));
+                                                : rec.error      ? ": " + *rec.error
+                                                                 : ""));
   j["table_name"] = rec.table_name;
   j["signals_deleted_at"] = rec.signals_deleted_at ? json(*rec.signals_deleted_at) : json();
   return j;

@@ -6,6 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "api/mapping.hpp"
+
 namespace shakelab::server::telemetry {
 
 Hub::Hub(HubSettings s) : s_(s) {
@@ -50,11 +52,10 @@ double Hub::clamp_rate(double requested_hz) const {
   return s_.loop_rate_hz / factor;
 }
 
-void Hub::push(const Sample* samples, std::size_t n, const std::string& job_type,
-               long long job_id) {
-  if (job_id != job_id_ || job_type != job_type_) {
+void Hub::push(const Sample* samples, std::size_t n, rt::JobKind kind, long long job_id) {
+  if (job_id != job_id_ || kind != job_kind_) {
     flush();
-    job_type_ = job_type;
+    job_kind_ = kind;
     job_id_ = job_id;
     loop_index_ = 0;
   }
@@ -89,8 +90,8 @@ void Hub::emit_frame() {
         f["type"] = "frame";
         f["seq"] = seq_;
         f["dt_s"] = dt * static_cast<double>(factor);
-        f["job"] =
-            job_id_ ? nlohmann::json{{"type", job_type_}, {"id", job_id_}} : nlohmann::json();
+        f["job"] = api::to_json(
+            job_id_ ? std::optional<api::JobRef>(api::JobRef{job_kind_, job_id_}) : std::nullopt);
         std::vector<double> cols[kSignalCount];
         std::vector<double> t;
         for (std::size_t i = 0; i < pending_.size(); ++i) {

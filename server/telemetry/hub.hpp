@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/rt/job.hpp"
 #include "server/telemetry/sample.hpp"
 
 namespace shakelab::server::telemetry {
@@ -39,8 +40,8 @@ class Hub {
   void remove(const Client* c);
   [[nodiscard]] std::size_t client_count() const;
 
-  /// Pump thread only. `job_type`/`job_id` describe the job the samples belong to.
-  void push(const Sample* samples, std::size_t n, const std::string& job_type, long long job_id);
+  /// Pump thread only. `kind`/`job_id` describe the job the samples belong to (job_id 0: none).
+  void push(const Sample* samples, std::size_t n, rt::JobKind kind, long long job_id);
   /// Closes the current frame early (end of a job).
   void flush();
   /// Broadcasts a state or event message (any thread).
@@ -60,7 +61,7 @@ class Hub {
   std::size_t samples_per_frame_;
   // Pump-thread state.
   std::vector<Sample> pending_;
-  std::string job_type_;
+  rt::JobKind job_kind_ = rt::JobKind::kRun;
   long long job_id_ = 0;
   std::uint64_t seq_ = 0;
   std::uint64_t frames_built_ = 0;

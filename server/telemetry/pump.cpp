@@ -61,7 +61,7 @@ bool Pump::drain_samples() {
     if (n == 0) return any;
     any = true;
     const auto job = current_job_ ? current_job_() : std::nullopt;
-    const std::string type = job ? job->type : "run";
+    const rt::JobKind kind = job ? job->kind : rt::JobKind::kRun;
     std::size_t i = 0;
     while (i < n) {
       // Frames never mix jobs: cut at every change of job id.
@@ -72,7 +72,7 @@ bool Pump::drain_samples() {
         out.push_back({s.t_s, s.aref_m_s2, s.a_m_s2, s.err_m_s2, s.x_m, s.dp_n_s, s.ysp_m, s.u_v,
                        s.rms_err_m_s2});
       }
-      hub_.push(out.data(), out.size(), id ? type : std::string(), static_cast<long long>(id));
+      hub_.push(out.data(), out.size(), kind, static_cast<long long>(id));
     }
   }
 }
@@ -86,7 +86,8 @@ bool Pump::drain_events() {
     v.t_s = ev.t_s;
     const auto job = current_job_ ? current_job_() : std::nullopt;
     if (ev.job_id)
-      v.job = api::JobRef{job ? job->type : "run", static_cast<std::int64_t>(ev.job_id)};
+      v.job =
+          api::JobRef{job ? job->kind : rt::JobKind::kRun, static_cast<std::int64_t>(ev.job_id)};
     switch (ev.type) {
       case rt::LoopEventType::kJobStarted:
         v.event = "job_started";

@@ -128,7 +128,7 @@ TEST(Views, TableAndSpec) {
   TableView t;
   EXPECT_TRUE(to_json(t).at("current_job").is_null());
   t.state = "running";
-  t.current_job = CurrentJobView{{"run", 3}, 0.5, 10.0};
+  t.current_job = CurrentJobView{{rt::JobKind::kRun, 3}, 0.5, 10.0};
   t.loop = LoopFiguresView{};
   t.loop->overruns = 2;
   const auto j = to_json(t);
@@ -146,7 +146,7 @@ TEST(Views, TableAndSpec) {
 TEST(Telemetry, MessagesAndClientRate) {
   TelemetryFrameView f;
   f.seq = 9;
-  f.job = JobRef{"run", 2};
+  f.job = JobRef{rt::JobKind::kRun, 2};
   f.dropped = 3;
   f.samples = {{"a", {1.0, 2.0}}};
   f.state = "running";
@@ -157,7 +157,8 @@ TEST(Telemetry, MessagesAndClientRate) {
   EXPECT_EQ(j.at("samples").at("a"), json({1.0, 2.0}));
   EXPECT_EQ(telemetry_hello(1000, 25).at("type"), "hello");
   EXPECT_TRUE(telemetry_state("idle", std::nullopt).at("job").is_null());
-  TelemetryEventView e{"interlock_trip", JobRef{"run", 2}, "stroke", "x = 0.141 m", 3.2};
+  TelemetryEventView e{"interlock_trip", JobRef{rt::JobKind::kRun, 2}, "stroke", "x = 0.141 m",
+                       3.2};
   EXPECT_EQ(telemetry_event(e).at("reason"), "stroke");
   EXPECT_EQ(parse_telemetry_client_message(R"({"rate_hz": 500})", 1000), 500);
   EXPECT_API_ERROR(parse_telemetry_client_message(R"({"rate_hz": 2000})", 1000), 422, "/rate_hz");

@@ -80,6 +80,18 @@ TEST(Config, StrokeLimitMustLieInsideTheEndStops) {
   EXPECT_NE(m.find("interlocks.stroke_limit_m"), std::string::npos) << m;
 }
 
+// The config holds the engine's own rt::InterlockLimits and runs its validation at start-up: a
+// stop limit below the engine's gentlest planned stop (stop_accel_min_m_s2 = 1) stops start-up
+// naming the key, instead of failing every job later.
+TEST(Config, InterlocksAreTheEnginesOwnAndValidatedByIt) {
+  EXPECT_EQ(error_of(R"({"interlocks": {"stop_accel_limit_m_s2": 3.0}})"), "");
+  const auto m = error_of(R"({"interlocks": {"stop_accel_limit_m_s2": 0.5}})");
+  EXPECT_NE(m.find("stop_accel_min_m_s2"), std::string::npos) << m;
+  const auto c = parse_config(R"({"plant": {"hydraulic": {"valve_input_limit_v": 8.0}}})", "x");
+  EXPECT_DOUBLE_EQ(c.interlocks.valve_limit_v, 8.0);  // the plant's limit, not a second copy
+  EXPECT_DOUBLE_EQ(c.interlocks.velocity_limit_m_s, rt::InterlockLimits{}.velocity_limit_m_s);
+}
+
 TEST(Config, BadEnumsAndRangesAreRefused) {
   EXPECT_NE(error_of(R"({"server": {"pace": "slow"}})").find("server.pace"), std::string::npos);
   EXPECT_NE(error_of(R"({"identification": {"estimator": "h3"}})").find("estimator"),

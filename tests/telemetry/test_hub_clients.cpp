@@ -42,12 +42,12 @@ TEST(HubClients, RemovedAndDestroyedClientsGetNothingMore) {
   hub.add(leaves);
   hub.add(dies);
   const auto s = one_frame();
-  hub.push(s.data(), s.size(), "run", 1);
+  hub.push(s.data(), s.size(), rt::JobKind::kRun, 1);
   hub.remove(leaves.get());
   std::weak_ptr<FakeClient> dead = dies;
   dies.reset();  // the hub holds clients weakly: a closed session just goes away
   EXPECT_TRUE(dead.expired());
-  hub.push(s.data(), s.size(), "run", 1);
+  hub.push(s.data(), s.size(), rt::JobKind::kRun, 1);
   hub.broadcast("{}");
   EXPECT_EQ(stays->frames.size(), 2u);
   EXPECT_EQ(stays->messages.size(), 1u);
@@ -60,11 +60,11 @@ TEST(HubClients, RemovedAndDestroyedClientsGetNothingMore) {
 TEST(HubClients, NoFrameIsBuiltWithoutClientsButSequenceAdvances) {
   Hub hub(HubSettings{});
   const auto s = one_frame();
-  hub.push(s.data(), s.size(), "run", 1);
+  hub.push(s.data(), s.size(), rt::JobKind::kRun, 1);
   EXPECT_EQ(hub.frames_built(), 0u);
   auto late = std::make_shared<FakeClient>(1000.0);
   hub.add(late);
-  hub.push(s.data(), s.size(), "run", 1);
+  hub.push(s.data(), s.size(), rt::JobKind::kRun, 1);
   ASSERT_EQ(late->frames.size(), 1u);
   // seq counts frame periods of loop time, so a late joiner's first seq says what it missed.
   EXPECT_EQ(late->parsed_frames()[0]["seq"], 1);

@@ -27,8 +27,7 @@ HubSettings settings(double max_rate_hz = kLoopHz) {
 }
 
 // Pushes samples [first, first+n) of one job in irregular chunks, as the pump does.
-void push_indexed(Hub& hub, std::size_t first, std::size_t n, const std::string& type,
-                  long long job) {
+void push_indexed(Hub& hub, std::size_t first, std::size_t n, rt::JobKind type, long long job) {
   std::vector<Sample> buf;
   std::size_t i = first;
   std::size_t chunk = 1;
@@ -46,7 +45,7 @@ TEST(HubFraming, OneFramePerFramePeriodOfLoopTime) {
   Hub hub(settings());
   auto c = std::make_shared<FakeClient>(kLoopHz);
   hub.add(c);
-  push_indexed(hub, 0, 4000, "run", 1);  // 0.4 s of loop time
+  push_indexed(hub, 0, 4000, rt::JobKind::kRun, 1);  // 0.4 s of loop time
   const auto frames = c->parsed_frames();
   ASSERT_EQ(frames.size(), 10u);  // 0.4 s * 25 frames/s, none held back: 4000 = 10 * 400
   for (std::size_t f = 0; f < frames.size(); ++f) {
@@ -61,7 +60,7 @@ TEST(HubFraming, OneFramePerFramePeriodOfLoopTime) {
     EXPECT_DOUBLE_EQ(frames[f]["rms_error_m_s2"].get<double>(), (400.0 * (f + 1) - 1) / 1000.0);
   }
   // A partial frame waits for the rest of its period, or for flush() at the end of a job.
-  push_indexed(hub, 4000, 150, "run", 1);
+  push_indexed(hub, 4000, 150, rt::JobKind::kRun, 1);
   EXPECT_EQ(c->parsed_frames().size(), 10u);
   hub.flush();
   const auto after = c->parsed_frames();
@@ -83,7 +82,7 @@ TEST(HubFraming, PerClientDecimationSerialisedOncePerFactor) {
   EXPECT_DOUBLE_EQ(hub.clamp_rate(5000.0), 1000.0);
   EXPECT_DOUBLE_EQ(hub.clamp_rate(0.01), 1.0);
 
-  push_indexed(hub, 0, 2000, "run", 3);
+  push_indexed(hub, 0, 2000, rt::JobKind::kRun, 3);
   ASSERT_EQ(c1000->frames.size(), 5u);
   for (std::size_t f = 0; f < 5; ++f) {
     // Same factor: the very same serialised text is shared, not rebuilt per client.
@@ -115,12 +114,12 @@ TEST(HubFraming, ConcatenatedFramesEqualJobDecimatedFromItsFirstSample) {
   for (double r : rates) clients.push_back(std::make_shared<FakeClient>(r));
   for (const auto& c : clients) hub.add(c);
 
-  push_indexed(hub, 0, 1234, "", 0);  // idle samples before the job: not part of it
+  push_indexed(hub, 0, 1234, rt::JobKind::kRun, 0);  // idle samples before the job: not part of it
   const std::size_t job_n = 7777;
   // The job's own sample k carries index 1000000 + k.
-  push_indexed(hub, 1000000, job_n, "run", 42);
+  push_indexed(hub, 1000000, job_n, rt::JobKind::kRun, 42);
   hub.flush();
-  push_indexed(hub, 0, 500, "", 0);  // idle again after it
+  push_indexed(hub, 0, 500, rt::JobKind::kRun, 0);  // idle again after it
   hub.flush();
 
   for (std::size_t ci = 0; ci < clients.size(); ++ci) {
@@ -154,9 +153,9 @@ TEST(HubFraming, FramesNeverMixJobs) {
   Hub hub(settings());
   auto c = std::make_shared<FakeClient>(kLoopHz);
   hub.add(c);
-  push_indexed(hub, 0, 250, "identification", 1);
-  push_indexed(hub, 250, 250, "run", 1);  // same id, other type: still another job
-  push_indexed(hub, 500, 100, "run", 2);
+  push_indexed(hub, 0, 250, rt::JobKind::kIdentification, 1);
+  push_indexed(hub, 250, 250, rt::JobKind::kRun, 1);  // same id, other type: still another job
+  push_indexed(hub, 500, 100, rt::JobKind::kRun, 2);
   hub.flush();
   const auto frames = c->parsed_frames();
   ASSERT_EQ(frames.size(), 3u);

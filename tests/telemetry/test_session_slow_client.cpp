@@ -81,7 +81,8 @@ TEST(WebSocketSession, StalledClientLosesOldestFramesButNoMessage) {
   for (std::size_t f = 0; f < kFrames; ++f) {
     for (std::size_t i = 0; i < frame_samples.size(); ++i)
       frame_samples[i] = testing::indexed_sample(f * 400 + i, 1e-4);
-    hub.push(frame_samples.data(), frame_samples.size(), "run", 1);  // must return: never blocks
+    hub.push(frame_samples.data(), frame_samples.size(), rt::JobKind::kRun,
+             1);  // must return: never blocks
     if (f % (kFrames / kMessages) == 0)
       hub.broadcast(R"({"type":"event","n":)" + std::to_string(f / (kFrames / kMessages)) + "}");
   }
