@@ -35,6 +35,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a check
 from shakelab import Client, ShakeLabError  # noqa: E402
 from shakelab import report  # noqa: E402
 from shakelab.cli import ProgressBar  # noqa: E402
+from shakelab.client import ESTIMATORS, EXCITATIONS  # noqa: E402
 from shakelab.errors import ProblemError  # noqa: E402
 from shakelab.helpers import (acceptance_threshold, ensure_identification, run_conditions,  # noqa: E402
                               run_verdict, spec_at_level, wait_table_idle)
@@ -67,7 +68,9 @@ def main(argv=None) -> int:
     ap.add_argument("--blocks", type=int)
     ap.add_argument("--block-duration", type=float, help="s")
     ap.add_argument("--band", type=float, nargs=2, metavar=("F0_HZ", "F1_HZ"))
-    ap.add_argument("--estimator", choices=["h1", "h2", "hv"])
+    ap.add_argument("--estimator", choices=ESTIMATORS,
+                    help="auto (server default): Hv when the noise floor at rest would bias H1, else H1")
+    ap.add_argument("--excitation", choices=EXCITATIONS, help="identification excitation (server default)")
     ap.add_argument("--noise", action="store_true", help="simulated plant: sensor noise on (identification and runs)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--timeout", type=float, default=3600, help="s to wait for each job")
@@ -84,7 +87,8 @@ def main(argv=None) -> int:
         h = c.health()
         print(f"server {c.base_url}: {h.get('status')}, plant {h.get('plant')}, version {h.get('version')}")
         req = {k: v for k, v in (("blocks", a.blocks), ("block_duration_s", a.block_duration),
-                                 ("band_hz", a.band), ("estimator", a.estimator)) if v is not None}
+                                 ("band_hz", a.band), ("estimator", a.estimator),
+                                 ("excitation", a.excitation)) if v is not None}
         req["simulation"] = sim
         ident, _ = ensure_identification(c, req, new=a.new_identification, timeout_s=a.timeout,
                                          progress=progress_printer(a.quiet))

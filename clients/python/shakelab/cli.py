@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 
 from . import uff
-from .client import DEFAULT_SIGNALS, Client
+from .client import DEFAULT_SIGNALS, ESTIMATORS, EXCITATIONS, Client
 from .errors import ProblemError, ShakeLabError
 from .helpers import acceptance_threshold, run_verdict, spec_at_level
 
@@ -164,13 +164,15 @@ def _ident_line(i: dict) -> str:
     q = i.get("quality") or {}
     return (f"{i.get('id'):>4}  {i.get('status', ''):<11} {'APPROVED' if i.get('approved') else '':<8} "
             f"min coherence {_fmt(q.get('min_coherence_in_band'), '.3f')}  "
+            f"estimator {q.get('estimator', '-')}  "
             f"created {i.get('created_at', '')} by {i.get('created_by', '')}")
 
 
 def cmd_identify(c: Client, a):
     req = {}
     for k, v in (("blocks", a.blocks), ("block_duration_s", a.block_duration), ("amplitude_v", a.amplitude),
-                 ("estimator", a.estimator), ("duty_cycle", a.duty_cycle)):
+                 ("estimator", a.estimator), ("excitation", a.excitation),
+                 ("rest_duration_s", a.rest_duration), ("duty_cycle", a.duty_cycle)):
         if v is not None:
             req[k] = v
     if a.band:
@@ -481,7 +483,10 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--block-duration", type=float, help="s per block")
     sp.add_argument("--band", type=float, nargs=2, metavar=("F0_HZ", "F1_HZ"))
     sp.add_argument("--amplitude", type=float, help="peak excitation voltage, V")
-    sp.add_argument("--estimator", choices=["h1", "h2", "hv"])
+    sp.add_argument("--estimator", choices=ESTIMATORS,
+                    help="auto (server default): Hv when the noise floor at rest would bias H1, else H1")
+    sp.add_argument("--excitation", choices=EXCITATIONS, help="flat or shaped (raised above the spool corner)")
+    sp.add_argument("--rest-duration", type=float, help="s of sensors at rest first (noise floor); 0 = none")
     sp.add_argument("--duty-cycle", type=float)
     sp.add_argument("--noise", action="store_true", help="simulated plant: sensor noise on")
     sp.add_argument("--seed", type=int, help="simulated plant: noise seed")

@@ -15,6 +15,10 @@ from .types import Frf, Identification, Resource, Run, Signals, Spec
 
 DEFAULT_URL = "http://127.0.0.1:8080"
 DEFAULT_SIGNALS = ("aref", "a", "err", "x", "dp", "ysp", "u")
+# An identification's spectral estimators and excitations (api/openapi.json, IdentificationRequest);
+# "auto", the server's default, picks Hv or H1 from the noise floor measured at rest.
+ESTIMATORS = ("auto", "h1", "h2", "hv")
+EXCITATIONS = ("flat", "shaped")
 
 
 def resolve_token(token: str | None = None, data_dir: str | os.PathLike | None = None) -> str | None:
@@ -163,8 +167,9 @@ class Client:
     # ------------------------------------------------------------------ identifications
     def start_identification(self, request: dict | None = None, **fields) -> Identification:
         """``POST /api/v1/identifications`` (operator) → 202 queued. ``request`` and keyword
-        fields (blocks, block_duration_s, band_hz, amplitude_v, estimator, duty_cycle,
-        simulation) are merged; omitted ones take the server's defaults."""
+        fields (blocks, block_duration_s, band_hz, amplitude_v, estimator (ESTIMATORS),
+        excitation (EXCITATIONS), shaped_corner_hz, rest_duration_s, duty_cycle, simulation)
+        are merged; omitted ones take the server's defaults."""
         body = dict(request or {})
         body.update({k: v for k, v in fields.items() if v is not None})
         return Identification(self._post("/api/v1/identifications", body))

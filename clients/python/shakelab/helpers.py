@@ -166,5 +166,6 @@ def ensure_identification(client: Client, request: dict | None = None, *, new: b
                             f"token ({e.detail}); approve it with `shakelabctl approve {ident.id}` "
                             "and rerun") from e
     q = ident.get("quality") or {}
-    log(f"identification {ident.id} approved; min coherence in band {q.get('min_coherence_in_band')}")
+    log(f"identification {ident.id} approved; min coherence in band {q.get('min_coherence_in_band')}, "
+        f"estimator {q.get('estimator')} ({q.get('estimator_reason')})")
     return ident, True

@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from conftest import PY_ROOT, SHORT_SPEC, run_cli, settle
 from test_uff import read_uff58
@@ -124,6 +125,23 @@ def test_identify_wait_cli(server):
     ident = json.loads(p.stdout)
     assert ident["status"] == "completed" and ident["request"]["blocks"] == 2
     assert not ident["approved"]
+
+
+def test_identify_auto_estimator_cli(server):
+    """--estimator auto with noise: the server measures the noise floor at rest and says which
+    estimator it chose and why."""
+    settle(server.client())
+    p = run_cli(server, "--json", "identify", "--blocks", "2", "--block-duration", "2", "--band", "1", "100",
+                "--estimator", "auto", "--excitation", "flat", "--rest-duration", "0.5", "--noise", "--wait")
+    ident = json.loads(p.stdout)
+    assert ident["status"] == "completed", ident
+    assert ident["request"]["estimator"] == "auto" and ident["request"]["rest_duration_s"] == 0.5
+    q = ident["quality"]
+    assert q["estimator"] in ("h1", "hv") and q["estimator_reason"]
+    assert q["noise_floor"]["duration_s"] == pytest.approx(0.5, rel=0.01)
+    assert q["noise_floor"]["accel_rms_m_s2"] > 0  # the simulated accelerometer's noise
+    p = run_cli(server, "identifications", "list")
+    assert f"estimator {q['estimator']}" in p.stdout
 
 
 def test_abort_without_run_fails_cleanly(server):

@@ -52,8 +52,9 @@ def test_campaign_ladder_then_rerun_skips(server, approved_ident, tmp_path):
 
     # Other conditions are another test: a different seed runs again, and so does --force.
     before = c.list_runs()["total"]
+    # (--estimator auto, the server's default, is accepted; the approved identification is reused)
     p3 = run_example(server, "campaign.py", "--spec", spec, "--levels", "-12", "--seed", "2", "--out", out,
-                     "--no-report")
+                     "--no-report", "--estimator", "auto", "--excitation", "shaped")
     rows3 = json.loads((out / "summary.json").read_text())["rows"]
     assert p3.returncode in (0, 3), p3.stdout + p3.stderr
     assert rows3[0]["origin"] == "new" and rows3[0]["seed"] == 2 and rows3[0]["run_id"] != rows[0]["run_id"]
