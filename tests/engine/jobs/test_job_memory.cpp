@@ -3,6 +3,7 @@
 // the high-water mark (VmHWM) of a child process that runs the job's whole pipeline, as the
 // server does, measured from its resident size before it starts.
 #include <gtest/gtest.h>
+#include <malloc.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -46,6 +47,13 @@ std::size_t status_kib(const char* key) {
 }
 
 /// Runs f in a child process; returns its VmHWM minus its VmRSS just before f, in bytes.
+/// The child inherits the parent's heap, resident free chunks included (what the parent freed
+/// after, e.g., its identification), and glibc's mmap threshold as the parent's frees raised
+/// it: f's buffers then land in memory already counted in VmRSS and the peak is understated by
+/// however much the allocation order lets them reuse (42.9 MB for the 20 s run, against 59.0
+/// MB with every buffer fresh). So the child returns what it can (malloc_trim) and serves
+/// every buffer of 128 KiB or more by its own mapping (a fixed M_MMAP_THRESHOLD, which also
+/// stops glibc from raising it): the figure is what f itself makes resident.
 template <class F>
 std::size_t peak_of(F f) {
   int fds[2];
@@ -53,6 +61,8 @@ std::size_t peak_of(F f) {
   const pid_t pid = ::fork();
   if (pid == 0) {
     ::close(fds[0]);
+    ::mallopt(M_MMAP_THRESHOLD, 128 * 1024);
+    ::malloc_trim(0);
     const std::size_t before = status_kib("VmRSS:");
     f();
     const std::size_t delta = (status_kib("VmHWM:") - before) * 1024;
@@ -112,18 +122,16 @@ TEST(JobMemory, PreparedRunJobToTheByte) {
   }
 }
 
-// The stated peak must cover the measured one and not overstate it by much: 0.95 .. 1.5 of
-// the measured high-water mark (the allocator keeps some freed memory resident, FFTW rounds
-// its buffers; and the recording reserves room for the longest planned stop, which the budget
-// must count but a run that is not stopped never makes resident). 1.6: since issue 19's played
-// reference the 20 s run's measured peak is about 3.5 MB lower (42.8 against 46.3 MB on main,
-// same 65.7 MB stated; ratio 1.54). The cause is not found yet: the estimate now overstates,
-// which is the safe side of a budget; to be tightened in engine/jobs/job_memory.
+// The stated peak must cover the measured one and not overstate it by much: 0.95 .. 1.25 of
+// the measured high-water mark (FFTW rounds its buffers, small allocations still reuse the
+// heap; and the recording reserves room for the longest planned stop, which the budget must
+// count but a run that is not stopped never makes resident: 1.11 for the 20 s run). The bound
+// was 1.5, then 1.6, while peak_of let the child reuse the parent's resident heap.
 void expect_close(std::size_t stated, std::size_t measured, const char* what) {
   std::printf("%s: stated %zu B, measured %zu B (ratio %.3f)\n", what, stated, measured,
               static_cast<double>(stated) / static_cast<double>(measured));
   EXPECT_GE(static_cast<double>(stated), 0.95 * static_cast<double>(measured)) << what;
-  EXPECT_LE(static_cast<double>(stated), 1.6 * static_cast<double>(measured)) << what;
+  EXPECT_LE(static_cast<double>(stated), 1.25 * static_cast<double>(measured)) << what;
 }
 
 TEST(JobMemory, IdentificationPeakMatchesTheProcess) {
