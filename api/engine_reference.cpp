@@ -75,6 +75,7 @@ jobs::RunInputs run_inputs(const SpecDocument& spec, double dt_s, const SpecLimi
   auto ref = built_reference(spec, dt_s, limits);
   jobs::RunInputs in;
   in.a_ref_m_s2 = std::move(ref.a_m_s2);
+  in.a_given_m_s2 = std::move(ref.a_given_m_s2);
   in.band_lo_hz = ref.band.lo_hz;
   in.band_hi_hz = ref.band.hi_hz;
   in.rest_to_rest = ref.rest_to_rest;

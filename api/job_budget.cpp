@@ -25,8 +25,11 @@ jobs::RunShape run_shape(const SpecDocument& spec, std::size_t reference_samples
   s.iterations = spec.controller.config.classical_iterations;
   if (spec.controller.config.kind == control::ControllerKind::kOpenLoop)
     s.source_samples = spec.controller.drive.samples_v.size();
-  if (spec.reference && std::holds_alternative<RecordReference>(*spec.reference))
-    s.source_samples += std::get<RecordReference>(*spec.reference).accel_m_s2.size();
+  if (spec.reference && std::holds_alternative<RecordReference>(*spec.reference)) {
+    const auto& r = std::get<RecordReference>(*spec.reference);
+    s.source_samples += r.accel_m_s2.size();
+    s.conditioned = r.conditioning.mode == ConditioningMode::kAuto;
+  }
   return s;
 }
 

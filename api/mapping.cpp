@@ -295,6 +295,8 @@ json to_json(const RunMetricsView& m) {
           {"band_rms_error_m_s2", std::move(bands)},
           {"acceptance_passed", opt(m.acceptance_passed)},
           {"accel_error_rms_given_m_s2", m.accel_error_rms_given_m_s2},
+          {"accel_error_rms_given_true_m_s2", opt(m.accel_error_rms_given_true_m_s2)},
+          {"accel_error_rms_conditioned_m_s2", opt(m.accel_error_rms_conditioned_m_s2)},
           {"reference_difference_rms_m_s2", m.reference_difference_rms_m_s2},
           {"reference_as_given", m.reference_as_given},
           {"reference_reason", m.reference_reason}};

@@ -144,9 +144,13 @@ struct RunMetricsView {
   double duration_s = 0.0;
   std::vector<BandErrorView> band_rms_error;
   std::optional<bool> acceptance_passed;  ///< null when the spec has no acceptance threshold
-  /// Issue 19: against the reference as the user gave it (level applied), the rms difference
-  /// between the given and the played reference, and whether (and why) they differ.
+  /// Issue 19: against the reference as the user gave it (level applied; a conditioned record
+  /// before its conditioning), its true figure (null on hardware), against a conditioned
+  /// record as conditioned (null for any other reference), the rms difference between the
+  /// given and the played reference, and whether (and why) they differ.
   double accel_error_rms_given_m_s2 = 0.0;
+  std::optional<double> accel_error_rms_given_true_m_s2;
+  std::optional<double> accel_error_rms_conditioned_m_s2;
   double reference_difference_rms_m_s2 = 0.0;
   bool reference_as_given = true;
   std::string reference_reason;

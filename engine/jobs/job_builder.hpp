@@ -26,6 +26,10 @@ struct RunInputs {
   /// Reference acceleration at the control period dt_s, WITHOUT the level applied (the job's
   /// level_scale applies it, so the fades and the abort path scale it too).
   std::vector<double> a_ref_m_s2;
+  /// A conditioned record as the user gave it, before conditioning (BuiltReference::a_given_m_s2,
+  /// a_ref's length and period, level NOT applied): the run's as-given figures are against it.
+  /// Empty when a_ref_m_s2 is the reference as given.
+  std::vector<double> a_given_m_s2;
   /// Band of the reference, for the drift-free integration of d_ref and v_ref.
   double band_lo_hz = 0.5;
   double band_hi_hz = 100.0;

@@ -71,9 +71,8 @@ std::size_t settle_cycles(const rt::InterlockLimits& limits, const rt::StopParam
 std::size_t prepared_job_bytes(const rt::Job& job) {
   const auto& r = job.recording;
   std::size_t b = job.setpoints.capacity() * kSetpoint;
-  for (const auto* v :
-       {&r.t, &r.aref, &r.a, &r.err, &r.x, &r.dp, &r.ysp, &r.u, &r.a_true, &r.p1, &r.p2,
-        &r.load_cell})
+  for (const auto* v : {&r.t, &r.aref, &r.a, &r.err, &r.x, &r.dp, &r.ysp, &r.u, &r.a_true, &r.p1,
+                        &r.p2, &r.load_cell})
     b += v->capacity() * kD;
   return b;
 }
@@ -110,7 +109,8 @@ MemoryEstimate run_memory(const RunShape& r, double dt_s, std::size_t settle) {
   const std::size_t job = M * kSetpoint + kRecorded * n * kD;
   // The orchestrator holds the spec (with a record's or a drive's own samples) and the
   // reference twice (as built and as handed to the job builder) while the run lasts.
-  const std::size_t base = r.source_samples * kD + 2 * M * kD;
+  // A conditioned record's unconditioned copy at dt_s is held for the as-given figures.
+  const std::size_t base = r.source_samples * kD + (r.conditioned ? 3 : 2) * M * kD;
   Peak p;
   p.e.job_bytes = job;
   // Loading the spec: the archived document (about 24 bytes a sample) and its JSON DOM.

@@ -42,6 +42,8 @@ struct RunShape {
   control::ControllerKind kind = control::ControllerKind::kFlTvc;
   control::Variant variant = control::Variant::kImproved;
   int iterations = 1;  ///< classical method
+  /// A conditioned record: its unconditioned copy at dt_s is held for the as-given figures.
+  bool conditioned = false;
 };
 
 /// A run of `shape`: the reference (held twice by the orchestrator), drive computation and

@@ -76,7 +76,8 @@ RunOutcome execute_run(const RunPlan& plan, const KnownPlant& known,
     if (hooks.finished) hooks.finished(*out.last, pass);
     // Issue 19: the figures against the reference as the user gave it, too.
     auto m = run_metrics(*out.last, known.dt_s);
-    add_given_reference_metrics(m, *out.last, played, plan.inputs.a_ref_m_s2);
+    add_given_reference_metrics(m, *out.last, played, plan.inputs.a_ref_m_s2,
+                                plan.inputs.a_given_m_s2);
     out.passes.push_back({pass, out.last->status, std::move(m)});
     if (out.last->status != rt::JobStatus::kCompleted || pass + 1 == plan.passes) break;
     in.drive_v = next_classical_drive(*out.last, in, *ident, known.dt_s);

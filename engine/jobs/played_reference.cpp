@@ -76,28 +76,49 @@ PlayedReference played_reference(std::span<const double> a, double dt_s, double 
 }
 
 void add_given_reference_metrics(RunMetrics& m, const rt::Job& job, const PlayedReference& played,
-                                 std::span<const double> a_given) {
-  m.reference_as_given = played.as_given;
+                                 std::span<const double> a_ref,
+                                 std::span<const double> a_unconditioned) {
+  const bool conditioned = !a_unconditioned.empty();
+  m.reference_as_given = played.as_given && !conditioned;
   m.reference_reason = played.reason;
   m.accel_error_rms_given_m_s2 = m.accel_error_rms_m_s2;
   const auto& r = job.recording;
   const std::size_t n = std::min(job.samples_executed, r.samples);
-  if (n == 0 || a_given.empty() || a_given.size() != played.a_m_s2.size()) return;
-  // The recorded aref is level * played; the user's reference at the same level is
-  // aref + level * (given - played), sample by sample.
+  const std::size_t len = played.a_m_s2.size();
+  if (n == 0 || a_ref.size() != len || (conditioned && a_unconditioned.size() != len)) return;
+  const std::span<const double> given = conditioned ? a_unconditioned : a_ref;
+  const std::span<const double> p = played.a_m_s2;
   const double g = job.level_scale;
-  double sg = 0.0, sd = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    // Past the reference (an open-loop drive longer than it) both references are 0.
-    const double e = r.err[i] + (i < a_given.size() ? g * (a_given[i] - played.a_m_s2[i]) : 0.0);
-    sg += e * e;
+  const bool truth = r.a_true.size() >= n;
+  // The recorded aref is level * played; a reference x at the same level is
+  // aref + level * (x - played), sample by sample. Past the reference (an open-loop drive
+  // longer than it) both are 0.
+  auto rms_against = [&](std::span<const double> x, bool true_accel) {
+    double s = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double e =
+          (true_accel ? r.aref[i] - r.a_true[i] : r.err[i]) + (i < len ? g * (x[i] - p[i]) : 0.0);
+      s += e * e;
+    }
+    return std::sqrt(s / static_cast<double>(n));
+  };
+  m.accel_error_rms_given_m_s2 = rms_against(given, false);
+  if (truth) m.accel_error_rms_given_true_m_s2 = rms_against(given, true);
+  if (conditioned) m.accel_error_rms_conditioned_m_s2 = rms_against(a_ref, false);
+  double sd = 0.0, sc = 0.0, sg = 0.0;
+  for (std::size_t i = 0; i < len; ++i) {
+    sd += (given[i] - p[i]) * (given[i] - p[i]);
+    sc += (given[i] - a_ref[i]) * (given[i] - a_ref[i]);
+    sg += given[i] * given[i];
   }
-  for (std::size_t i = 0; i < a_given.size(); ++i) {
-    const double d = g * (a_given[i] - played.a_m_s2[i]);
-    sd += d * d;
+  m.reference_difference_rms_m_s2 = g * std::sqrt(sd / static_cast<double>(len));
+  if (conditioned) {
+    m.reference_reason =
+        "conditioned as the spec asks (reference_summary.conditioning; it "
+        "changed the record by " +
+        pct(sg > 0.0 ? std::sqrt(sc / sg) : 0.0) +
+        " of its rms), then the conditioned record was " + played.reason;
   }
-  m.accel_error_rms_given_m_s2 = std::sqrt(sg / static_cast<double>(n));
-  m.reference_difference_rms_m_s2 = std::sqrt(sd / static_cast<double>(a_given.size()));
 }
 
 }  // namespace shakelab::jobs

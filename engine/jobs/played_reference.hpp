@@ -38,9 +38,12 @@ struct PlayedReference {
                                                double band_hi_hz);
 
 /// Adds the figures against the reference as the user gave it to `m` (run_metrics(job)):
-/// `played` is the reference build_run_job played (unscaled), `a_given` the reference as given
-/// (unscaled, the same length; otherwise only the played reference's reason is added).
+/// `played` is the reference build_run_job played (unscaled), `a_ref` the one it was asked to
+/// play (RunInputs::a_ref_m_s2, unscaled, played's length; otherwise only the reason is added)
+/// and `a_unconditioned` a conditioned record before its conditioning (RunInputs::a_given_m_s2;
+/// empty when a_ref is the reference as given). The true figure needs the recording's a_true.
 void add_given_reference_metrics(RunMetrics& m, const rt::Job& job, const PlayedReference& played,
-                                 std::span<const double> a_given);
+                                 std::span<const double> a_ref,
+                                 std::span<const double> a_unconditioned = {});
 
 }  // namespace shakelab::jobs

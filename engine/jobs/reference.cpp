@@ -33,6 +33,7 @@ void condition(const RecordReference& r, const std::vector<double>& scaled, doub
   rep.spectrum_change_max_rel = cost.spectrum_change_max_rel;
   rep.spectrum_change_at_hz = cost.spectrum_change_at_hz;
   out.a_m_s2 = signal::resample_record(conditioned, r.dt_s, dt_s);
+  out.a_given_m_s2 = signal::resample_record(scaled, r.dt_s, dt_s);
   out.band.lo_hz = rep.highpass_hz > 0.0 ? 0.5 * rep.highpass_hz : 0.1;
   out.rest_to_rest = true;
   out.conditioning = rep;

@@ -81,6 +81,10 @@ struct BuiltReference {
   /// integrals from rest.
   bool rest_to_rest = false;
   std::optional<ConditioningReport> conditioning;
+  /// A conditioned record as the user gave it (scaled, before conditioning), resampled to
+  /// dt_s like a_m_s2 and of its length: what a run's as-given figures compare against. Empty
+  /// for any other reference (a_m_s2 is then the reference as given). Level NOT applied.
+  std::vector<double> a_given_m_s2;
 };
 
 /// Samples a reference at dt_s with its integration band: random and sweep by

@@ -67,13 +67,24 @@ struct RunMetrics {
   double duration_s = 0.0;       ///< tracking time executed
   std::vector<BandError> bands;  ///< per-band RMS error (Parseval over the tracking phase)
   // Issue 19: the reference as given by the user against the reference as played
-  // (add_given_reference_metrics, engine/jobs/played_reference.hpp).
+  // (add_given_reference_metrics, engine/jobs/played_reference.hpp). "As given" is the
+  // user's own acceleration at the run's level: for a conditioned record (issue 15) the record
+  // before its conditioning, on the loop's time grid.
   /// rms(level * a_given - a) over the tracking phase; equals accel_error_rms_m_s2 when the
   /// reference was played as given.
   double accel_error_rms_given_m_s2 = 0.0;
-  /// rms(level * (a_given - a_played)) over the whole reference: what the fades changed.
+  /// rms(level * a_given - a_true) (the simulator's truth; none on hardware).
+  std::optional<double> accel_error_rms_given_true_m_s2;
+  /// A conditioned record: rms(level * a_conditioned - a), against the record as the
+  /// conditioning the spec asked for made it (before any fade; equal to accel_error_rms_m_s2
+  /// when it was played as conditioned, which a rest-to-rest conditioning always is). The RMS
+  /// acceptance is judged against this one, not against the unconditioned record, whose
+  /// difference the user asked for. None for any other reference.
+  std::optional<double> accel_error_rms_conditioned_m_s2;
+  /// rms(level * (a_given - a_played)) over the whole reference: what the conditioning and the
+  /// fades changed.
   double reference_difference_rms_m_s2 = 0.0;
-  bool reference_as_given = true;
+  bool reference_as_given = true;  ///< played unmodified: not conditioned, not faded
   std::string reference_reason;
   RecordMetrics record;
   std::optional<StopMetrics> stop;

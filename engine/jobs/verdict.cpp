@@ -51,14 +51,18 @@ Verdict run_verdict(const rt::Job& job, const RunMetrics& m, const Criteria& c, 
       v.reasons.push_back(std::string("the run ended ") + rt::to_string(job.status) +
                           " on the loop");
   }
-  // Judged against the reference as played and as the user gave it (issue 19: a fade the
+  // Judged against the reference as played and as the user asked for it (issue 19: a fade the
   // server applied is no excuse), whichever is worse; they are equal for a reference played as
-  // given.
-  const bool given_worse = m.accel_error_rms_given_m_s2 > m.accel_error_rms_m_s2;
-  const double rms = given_worse ? m.accel_error_rms_given_m_s2 : m.accel_error_rms_m_s2;
+  // given. A conditioned record is asked for as conditioned: what the conditioning changed is
+  // the user's request, reported apart (accel_error_rms_given_m_s2, reference_summary).
+  const double asked = m.accel_error_rms_conditioned_m_s2.value_or(m.accel_error_rms_given_m_s2);
+  const bool asked_worse = asked > m.accel_error_rms_m_s2;
+  const double rms = asked_worse ? asked : m.accel_error_rms_m_s2;
+  const char* against = m.accel_error_rms_conditioned_m_s2
+                            ? " m/s^2 against the record as conditioned"
+                            : " m/s^2 against the reference as given";
   if (c.accel_error_rms_m_s2 && rms > *c.accel_error_rms_m_s2) {
-    v.reasons.push_back("RMS acceleration error " + num(rms) +
-                        (given_worse ? " m/s^2 against the reference as given" : " m/s^2") +
+    v.reasons.push_back("RMS acceleration error " + num(rms) + (asked_worse ? against : " m/s^2") +
                         " is above the acceptance threshold " + num(*c.accel_error_rms_m_s2) +
                         " m/s^2");
   }

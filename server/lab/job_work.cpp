@@ -44,6 +44,8 @@ api::RunMetricsView to_view(const jobs::RunMetrics& m) {
   v.duration_s = m.duration_s;
   for (const auto& b : m.bands) v.band_rms_error.push_back({b.lo_hz, b.hi_hz, b.rms_m_s2});
   v.accel_error_rms_given_m_s2 = m.accel_error_rms_given_m_s2;
+  v.accel_error_rms_given_true_m_s2 = m.accel_error_rms_given_true_m_s2;
+  v.accel_error_rms_conditioned_m_s2 = m.accel_error_rms_conditioned_m_s2;
   v.reference_difference_rms_m_s2 = m.reference_difference_rms_m_s2;
   v.reference_as_given = m.reference_as_given;
   v.reference_reason = m.reference_reason;

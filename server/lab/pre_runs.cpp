@@ -100,7 +100,7 @@ std::optional<JobEnd> JobWork::pre_runs(const PreRunContext& c, jobs::RunInputs&
     if (done->status == rt::JobStatus::kRefused)
       throw std::runtime_error("the loop refused pre-run " + std::to_string(p.id));
     auto m = jobs::run_metrics(*done, dt);
-    jobs::add_given_reference_metrics(m, *done, played, in.a_ref_m_s2);
+    jobs::add_given_reference_metrics(m, *done, played, in.a_ref_m_s2, in.a_given_m_s2);
     const bool completed =
         done->status == rt::JobStatus::kCompleted && done->recording.samples >= n;
     json entry = {{"run_id", p.id},

@@ -4,6 +4,9 @@ given as well as against the reference as played; a reference that does not rest
 is faded rest-to-rest and the verdict judges the error against the one the user gave."""
 
 import math
+from pathlib import Path
+
+import pytest
 
 from conftest import random_spec
 
@@ -49,3 +52,29 @@ def test_runs_report_the_reference_as_given_and_as_played(lab):
     assert m["accel_error_rms_given_m_s2"] > m["accel_error_rms_m_s2"]
     assert m["accel_error_rms_given_m_s2"] > 0.5 and m["acceptance_passed"] is False
     assert any("against the reference as given" in r for r in m["acceptance"]["reasons"]), m
+
+
+def test_a_conditioned_record_is_reported_against_the_record_as_given(lab):
+    # Issue 15's conditioning changes the record (here El Centro, about 8 % of its rms): the run
+    # reports its error against the record before the conditioning (the user's), against the
+    # record as conditioned (what was asked to be played; it rests at both ends, so it is the
+    # played one) and the difference between the two references.
+    text = (Path(__file__).resolve().parents[1] / "data" / "elcentro-1940-ns.at2").read_text()
+    spec = lab.create_spec({"name": "el centro conditioned",
+                            "reference": {"kind": "record", "format": "at2", "text": text,
+                                          "scale": 1.0, "conditioning": {"mode": "auto"}},
+                            "controller": {"kind": "fl_tvc"}, "level_db": -12})
+    run = lab.run(spec["id"])
+    m = run["metrics"]
+    assert run["status"] == "completed", run
+    assert m["reference_as_given"] is False
+    assert m["reference_reason"].startswith("conditioned as the spec asks"), m["reference_reason"]
+    assert "played as given" in m["reference_reason"]
+    assert m["accel_error_rms_conditioned_m_s2"] == m["accel_error_rms_m_s2"]
+    d, e, g = (m["reference_difference_rms_m_s2"], m["accel_error_rms_m_s2"],
+               m["accel_error_rms_given_m_s2"])
+    assert d > 2 * e  # the conditioning changed the record more than the table misses it
+    # rms(e + d) over the same samples lies within rms(d) -/+ rms(e) (Minkowski).
+    assert d - e - 1e-9 <= g <= d + e + 1e-9, m
+    assert m["accel_error_rms_given_true_m_s2"] is not None  # simulated: the truth as well
+    assert m["accel_error_rms_given_true_m_s2"] == pytest.approx(g, rel=0.3)

@@ -136,5 +136,62 @@ TEST(PlayedReference, MetricsAgainstGivenAndPlayed) {
   EXPECT_EQ(m0.reference_difference_rms_m_s2, 0.0);
 }
 
+TEST(PlayedReference, AConditionedRecordIsReportedAgainstTheRecordBeforeItsConditioning) {
+  // The run played the conditioned record as it is (tolerance 1: no fade); the user's record
+  // before conditioning carries a slow baseline drift the conditioning removed. Against it the
+  // error is level * (given - conditioned) + e; against the conditioned record it is e, as
+  // against the played one; the true figure uses a_true. Computed independently here.
+  const std::size_t n = 8000;
+  std::vector<double> conditioned(n), given(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) * kDt;
+    conditioned[i] = std::sin(2.0 * std::numbers::pi * 3.0 * t);
+    given[i] = conditioned[i] + 0.2 + 0.1 * t;
+  }
+  const auto played = played_reference(conditioned, kDt, 0.1, 0.1, 1.0, 0.5, 4000.0);
+  ASSERT_TRUE(played.as_given);
+  rt::Job job;
+  job.level_scale = 0.5;
+  job.samples_executed = n;
+  auto& r = job.recording;
+  r.samples = n;
+  for (auto* v : {&r.t, &r.aref, &r.a, &r.err, &r.x, &r.dp, &r.ysp, &r.u, &r.a_true})
+    v->assign(n, 0.0);
+  double se = 0.0, sg = 0.0, st = 0.0, sd = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double e = 0.01 * std::sin(0.37 * static_cast<double>(i));
+    const double e_true = 0.004 * std::cos(0.11 * static_cast<double>(i));
+    r.aref[i] = 0.5 * conditioned[i];
+    r.a[i] = r.aref[i] - e;
+    r.a_true[i] = r.aref[i] - e_true;
+    r.err[i] = e;
+    se += e * e;
+    const double eg = 0.5 * given[i] - r.a[i];
+    sg += eg * eg;
+    const double et = 0.5 * given[i] - r.a_true[i];
+    st += et * et;
+    const double d = 0.5 * (given[i] - conditioned[i]);
+    sd += d * d;
+  }
+  auto m = run_metrics(job, kDt);
+  add_given_reference_metrics(m, job, played, conditioned, given);
+  EXPECT_NEAR(m.accel_error_rms_m_s2, std::sqrt(se / n), 1e-12);
+  ASSERT_TRUE(m.accel_error_rms_conditioned_m_s2.has_value());
+  EXPECT_NEAR(*m.accel_error_rms_conditioned_m_s2, std::sqrt(se / n), 1e-12);
+  EXPECT_NEAR(m.accel_error_rms_given_m_s2, std::sqrt(sg / n), 1e-12);
+  ASSERT_TRUE(m.accel_error_rms_given_true_m_s2.has_value());
+  EXPECT_NEAR(*m.accel_error_rms_given_true_m_s2, std::sqrt(st / n), 1e-12);
+  EXPECT_NEAR(m.reference_difference_rms_m_s2, std::sqrt(sd / n), 1e-12);
+  EXPECT_FALSE(m.reference_as_given);  // conditioned: not the user's record as given
+  EXPECT_EQ(m.reference_reason.rfind("conditioned as the spec asks", 0), 0u) << m.reference_reason;
+  EXPECT_NE(m.reference_reason.find(played.reason), std::string::npos);
+  // A reference that is not conditioned has no conditioned figure.
+  auto m1 = run_metrics(job, kDt);
+  add_given_reference_metrics(m1, job, played, conditioned);
+  EXPECT_FALSE(m1.accel_error_rms_conditioned_m_s2.has_value());
+  EXPECT_TRUE(m1.reference_as_given);
+  EXPECT_EQ(m1.accel_error_rms_given_m_s2, m1.accel_error_rms_m_s2);
+}
+
 }  // namespace
 }  // namespace shakelab::jobs

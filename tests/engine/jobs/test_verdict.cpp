@@ -49,10 +49,29 @@ TEST(Verdict, AFadedReferenceIsJudgedAgainstTheReferenceAsGivenToo) {
   const auto v = run_verdict(j, m, {0.2}, kDt);
   EXPECT_EQ(v.passed, std::optional<bool>(false));
   ASSERT_EQ(v.reasons.size(), 1u);
-  EXPECT_EQ(v.reasons[0], "RMS acceleration error 0.3 m/s^2 against the reference as given is "
-                          "above the acceptance threshold 0.2 m/s^2");
+  EXPECT_EQ(v.reasons[0],
+            "RMS acceleration error 0.3 m/s^2 against the reference as given is "
+            "above the acceptance threshold 0.2 m/s^2");
   m.accel_error_rms_given_m_s2 = 0.1;  // played as given: the same figure, a pass
   EXPECT_EQ(run_verdict(j, m, {0.2}, kDt).passed, std::optional<bool>(true));
+}
+
+TEST(Verdict, AConditionedRecordIsJudgedAgainstTheRecordAsConditioned) {
+  // The conditioning is the user's request (issue 15): 0.5 off the record before it is
+  // reported, not judged; 0.3 off the conditioned record fails, 0.1 passes.
+  const auto j = job_of(rt::JobStatus::kCompleted, 10);
+  RunMetrics m;
+  m.accel_error_rms_m_s2 = 0.1;
+  m.accel_error_rms_given_m_s2 = 0.5;
+  m.accel_error_rms_conditioned_m_s2 = 0.1;
+  EXPECT_EQ(run_verdict(j, m, {0.2}, kDt).passed, std::optional<bool>(true));
+  m.accel_error_rms_conditioned_m_s2 = 0.3;
+  const auto v = run_verdict(j, m, {0.2}, kDt);
+  EXPECT_EQ(v.passed, std::optional<bool>(false));
+  ASSERT_EQ(v.reasons.size(), 1u);
+  EXPECT_EQ(v.reasons[0],
+            "RMS acceleration error 0.3 m/s^2 against the record as conditioned is "
+            "above the acceptance threshold 0.2 m/s^2");
 }
 
 TEST(Verdict, CompletedRunWithoutCriterionClaimsNothing) {
