@@ -14,6 +14,8 @@
 #include "server/http/request_metrics.hpp"
 #include "server/http/token_routes.hpp"
 #include "server/lab/lab.hpp"
+#include "server/report/report_data.hpp"
+#include "server/report/report_page.hpp"
 
 namespace shakelab::server::http {
 using bhttp::status;
@@ -130,11 +132,23 @@ Response run_signals(RouteDeps& d, RequestContext& c) {
                          "text/csv");
   return ok(c, api::signals_to_json(set, sq.names, sq.decimate));
 }
+Response run_report(RouteDeps& d, RequestContext& c) {
+  const auto id = id_of(c, "run");
+  Response res = text_response(
+      c.req, status::ok, report::render_report(report::gather_report(d.lab, id), SHAKELAB_VERSION),
+      "text/html; charset=utf-8");
+  // The page is self-contained: no script runs and nothing is fetched, whatever a name holds.
+  res.set("Content-Security-Policy",
+          "default-src 'none'; style-src 'unsafe-inline'; img-src data:");
+  res.set(bhttp::field::content_disposition,
+          "inline; filename=\"shakelab-run" + std::to_string(id) + "-report.html\"");
+  return res;
+}
 Response abort_run(RouteDeps& d, RequestContext& c) {
   return ok(c, d.lab.abort_run(id_of(c, "run")), status::accepted);
 }
 
-constexpr std::array<RouteDef, 25> kRoutes{{
+constexpr std::array<RouteDef, 26> kRoutes{{
     {"GET", "/api/v1/health", Role::kNone, health},
     {"GET", "/api/v1/openapi.json", Role::kNone, openapi},
     {"GET", "/api/v1/whoami", Role::kViewer, whoami},
@@ -172,6 +186,7 @@ constexpr std::array<RouteDef, 25> kRoutes{{
      Role::kViewer,
      run_signals,
      {"names", "decimate", "format"}},
+    {"GET", "/api/v1/runs/{id}/report", Role::kViewer, run_report},
     {"POST", "/api/v1/runs/{id}/abort", Role::kOperator, abort_run},
     // Tokens (server/http/token_routes)
     {"GET", "/api/v1/tokens", Role::kEngineer, list_tokens, {"limit", "offset"}},

@@ -60,6 +60,8 @@ class Lab {
   nlohmann::json reset_table();
 
   [[nodiscard]] const Views& views() const { return views_; }
+  /// The configuration the lab runs with (limits for reading specs, e.g. the run report).
+  [[nodiscard]] const Config& config() const { return cfg_; }
   /// GET /api/v1/specs/{id}/prediction (Predictor::json).
   [[nodiscard]] nlohmann::json prediction(std::int64_t spec_id,
                                           const api::PredictionQuery& q) const {

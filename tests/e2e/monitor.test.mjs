@@ -10,44 +10,14 @@
 // button is shown to an engineer token and not to a viewer token. Screenshots go to
 // build/test-artifacts/ (or SHAKELAB_ARTIFACTS). Exit status 0 on success.
 import { spawn, execFileSync } from "node:child_process";
-import { mkdtempSync, mkdirSync, readFileSync, writeFileSync, existsSync, rmSync } from "node:fs";
+import { mkdtempSync, mkdirSync, rmSync, writeFileSync } from "node:fs";
 import { tmpdir } from "node:os";
-import { join, resolve, dirname } from "node:path";
-import { fileURLToPath } from "node:url";
-import net from "node:net";
+import { join } from "node:path";
+import { ROOT, BIN, ART, loadChromium, launchOptions, check, until, freePort, apiOf, serve,
+  engineerToken, stopAll } from "./harness.mjs";
 
-const HERE = dirname(fileURLToPath(import.meta.url));
-const ROOT = resolve(HERE, "..", "..");
-const PLAYWRIGHT = join(ROOT, "clients/web/node_modules/playwright-core/index.mjs");
-const CHROMIUM = process.env.SHAKELAB_CHROMIUM || "/usr/bin/chromium";
-for (const [what, path] of [["playwright-core (run scripts/setup: npm install in clients/web)", PLAYWRIGHT], ["chromium", CHROMIUM]]) {
-  if (!existsSync(path)) { console.error(`skip: ${what} not found at ${path}`); process.exit(77); }
-}
-const { chromium } = await import(PLAYWRIGHT);
-
-const BIN = process.env.SHAKELAB_BIN || join(ROOT, "build/server/shakelab");
-const ART = process.env.SHAKELAB_ARTIFACTS || join(ROOT, "build/test-artifacts");
+const chromium = await loadChromium();
 const FAKE = process.env.SHAKELAB_FAKE_SERVER === "1";
-const DEADLINE = Date.now() + 240_000;
-
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-function check(cond, msg) { if (!cond) throw new Error(`assertion failed: ${msg}`); console.log(`ok - ${msg}`); }
-async function until(what, fn, timeoutMs = 30_000, everyMs = 100) {
-  const end = Math.min(Date.now() + timeoutMs, DEADLINE);
-  let last;
-  while (Date.now() < end) {
-    try { last = await fn(); if (last) return last; } catch (e) { last = e; }
-    await sleep(everyMs);
-  }
-  throw new Error(`timed out waiting for ${what} (last: ${last instanceof Error ? last.message : JSON.stringify(last)})`);
-}
-function freePort() {
-  return new Promise((res, rej) => {
-    const s = net.createServer();
-    s.listen(0, "127.0.0.1", () => { const p = s.address().port; s.close(() => res(p)); });
-    s.on("error", rej);
-  });
-}
 
 const dataDir = mkdtempSync(join(tmpdir(), "shakelab-e2e-"));
 const profile = mkdtempSync(join(tmpdir(), "shakelab-e2e-chromium-"));
@@ -58,22 +28,7 @@ const base = `http://127.0.0.1:${port}`;
 const otherPort = await freePort();
 const otherBase = `http://127.0.0.1:${otherPort}`;
 
-async function api(method, path, body, token, at = base) {
-  const res = await fetch(at + path, {
-    method, headers: { Authorization: `Bearer ${token}`, ...(body ? { "Content-Type": "application/json" } : {}) },
-    body: body ? JSON.stringify(body) : undefined,
-  });
-  const text = await res.text();
-  if (!res.ok) throw new Error(`${method} ${path} -> ${res.status} ${text}`);
-  return text ? JSON.parse(text) : null;
-}
-async function waitJob(kind, id, token, timeoutMs = 120_000, at = base) {
-  const final = kind === "runs" ? ["completed", "aborted", "failed", "interrupted"] : ["completed", "failed", "interrupted"];
-  return until(`${kind} ${id} to finish`, async () => {
-    const j = await api("GET", `/api/v1/${kind}/${id}`, null, token, at);
-    return final.includes(j.status) ? j : null;
-  }, timeoutMs, 200);
-}
+const { api, waitJob } = apiOf(base);
 
 let failed = false;
 try {
@@ -85,25 +40,19 @@ try {
     server = spawn("/usr/bin/python3", [join(ROOT, "clients/python/tests/fake_server.py"), "--port", String(port),
       "--data-dir", dataDir, "--static", join(ROOT, "clients/web")], { stdio: ["ignore", "pipe", "pipe"] });
   } else {
-    if (!existsSync(BIN)) throw new Error(`server binary ${BIN} not found (build it, or set SHAKELAB_BIN)`);
     // A fleet of two tables on one (SQLite) archive: "bay-2" starts first and makes the
     // archive's engineer token, "bay-1" is the monitor's server.
-    other = spawn(BIN, ["serve", "--config", cfg, "--port", String(otherPort), "--data-dir", dataDir, "--pace", "fast",
-      "--table-name", "bay-2"], { cwd: ROOT, stdio: ["ignore", "pipe", "pipe"] });
-    other.stdout.on("data", (d) => log.push(String(d)));
-    other.stderr.on("data", (d) => log.push(String(d)));
+    other = serve(["--config", cfg, "--port", String(otherPort), "--data-dir", dataDir, "--table-name", "bay-2"], log);
     await until("bay-2 health", async () => (await fetch(`${otherBase}/api/v1/health`)).ok, 30_000);
-    server = spawn(BIN, ["serve", "--config", cfg, "--port", String(port), "--data-dir", dataDir, "--pace", "fast",
-      "--table-name", "bay-1"], { cwd: ROOT, stdio: ["ignore", "pipe", "pipe"] });
+    server = serve(["--config", cfg, "--port", String(port), "--data-dir", dataDir, "--table-name", "bay-1"], log);
   }
-  server.stdout.on("data", (d) => log.push(String(d)));
-  server.stderr.on("data", (d) => log.push(String(d)));
+  if (FAKE) {
+    server.stdout.on("data", (d) => log.push(String(d)));
+    server.stderr.on("data", (d) => log.push(String(d)));
+  }
   server.on("exit", (code) => { if (code !== null && code !== 0) console.error(`server exited ${code}\n${log.join("")}`); });
   await until("server health", async () => (await fetch(`${base}/api/v1/health`)).ok, 30_000);
-  const token = await until("engineer.token", () => {
-    const f = join(dataDir, "engineer.token");
-    return existsSync(f) && readFileSync(f, "utf8").trim().split("\n")[0];
-  });
+  const token = await engineerToken(dataDir);
   check(true, `server up at ${base}`);
 
   // ---- prerequisites through the API: an approved identification and a short spec
@@ -141,11 +90,7 @@ try {
   }
 
   // ---- browser
-  context = await chromium.launchPersistentContext(profile, {
-    executablePath: CHROMIUM, headless: true, viewport: { width: 1400, height: 1000 },
-    args: ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-quic", "--no-first-run",
-      "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage"],
-  });
+  context = await chromium.launchPersistentContext(profile, launchOptions);
   const page = context.pages()[0] || (await context.newPage());
   const pageErrors = [];
   page.on("pageerror", (e) => pageErrors.push(String(e)));
@@ -310,13 +255,7 @@ try {
   } catch { /* best effort */ }
 } finally {
   if (context) await context.close().catch(() => {});
-  for (const p of [server, other]) {
-    if (p && p.exitCode === null) {
-      p.kill("SIGTERM");
-      await Promise.race([new Promise((r) => p.on("exit", r)), sleep(5000)]);
-      if (p.exitCode === null) p.kill("SIGKILL");
-    }
-  }
+  await stopAll([server, other]);
   rmSync(profile, { recursive: true, force: true });
   if (!failed) rmSync(dataDir, { recursive: true, force: true });
   else console.error(`server data kept in ${dataDir}`);

@@ -11,13 +11,16 @@ server removes its baseline, high-passes it at the lowest corner that keeps it i
 the 5 %-damped response spectrum over 1-33 Hz within -10 %/+30 % of the record's own. Before the
 run the script asks for the feasibility prediction (valve flow, force, command, pressures); the
 run itself has two low-level pre-runs (-12 and -6 dB) that refine the drive, then one full-level
-run. Uses the approved identification (or makes and approves one). Exit status: 0 all passed;
-3 a run failed its acceptance or did not complete; 1 an error.
+run. Uses the approved identification (or makes and approves one). Each run's test report (the
+server's HTML page: conditions, verdict, time histories, TRS against RRS, error spectrum) is
+saved as OUT/run-ID-report.html, the pre-runs' too, with the run's JSON as OUT/run-ID.json.
+Exit status: 0 all passed; 3 a run failed its acceptance or did not complete; 1 an error.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 from pathlib import Path
@@ -25,9 +28,10 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout
 
 from shakelab import Client, ShakeLabError, ValidationError  # noqa: E402
-from shakelab import at2, report  # noqa: E402
+from shakelab import at2  # noqa: E402
 from shakelab.cli import ProgressBar  # noqa: E402
-from shakelab.helpers import ensure_identification, find_or_create_spec, wait_table_idle  # noqa: E402
+from shakelab.helpers import (ensure_identification, find_or_create_spec, run_verdict,  # noqa: E402
+                              wait_table_idle)
 
 DATA = Path(__file__).resolve().parents[3] / "tests" / "data"
 # Gains for seismic records (README, Seismic tests): with the drive refined by pre-runs the TVC
@@ -49,7 +53,7 @@ def main(argv=None) -> int:
     ap.add_argument("--noise", action="store_true", help="simulated plant: sensor noise on")
     ap.add_argument("--blocks", type=int, help="identification blocks if one must be made")
     ap.add_argument("--block-duration", type=float, help="identification block length, s")
-    ap.add_argument("--out", default="reports/earthquake", help="report directory (PNG plots per run)")
+    ap.add_argument("--out", default="reports/earthquake", help="report directory (an HTML test report per run)")
     ap.add_argument("--timeout", type=float, default=3600)
     ap.add_argument("-q", "--quiet", action="store_true")
     a = ap.parse_args(argv)
@@ -123,8 +127,7 @@ def main(argv=None) -> int:
             run = c.wait(run, a.timeout, progress=cb)
             m = run.get("metrics") or {}
             rs = m.get("response_spectrum") or {}
-            verdict = "PASS" if run.status == "completed" and m.get("acceptance_passed") else (
-                "INCOMPLETE" if run.status != "completed" else "FAIL")
+            verdict = run_verdict(run)[0] or "NO CRITERIA"
             err = m.get("accel_error_rms_true_m_s2", m.get("accel_error_rms_m_s2"))
             pre = [x.get("run_id") for x in m.get("pre_runs", [])]
             reasons = (m.get("acceptance") or {}).get("reasons") or []
@@ -132,10 +135,15 @@ def main(argv=None) -> int:
                   f"{rs.get('ratio_max', 0):.3f}, rms error {err} m/s²"
                   + (f", pre-runs {pre}" if pre else "")
                   + (f"; {'; '.join(reasons)}" if reasons else ""))
-            if run.status in ("completed", "aborted"):
-                paths = report.run_report(run, spec, c.run_signals(run.id, ["aref", "a", "err"]),
-                                          out / f"run-{run.id}")
-                print("  report: " + ", ".join(str(p) for p in paths))
+            (out / f"run-{run.id}.json").write_text(json.dumps({"run": run, "spec": spec}, indent=1, default=str))
+            saved = []
+            for rid in [run.id] + pre:
+                try:
+                    saved.append(str(c.save_run_report(rid, out / f"run-{rid}-report.html")))
+                except ShakeLabError as e:  # an unplayed run (a pre-run failed) has no signals
+                    print(f"  no report of run {rid}: {e}")
+            if saved:
+                print("  report: " + ", ".join(saved))
             if verdict != "PASS":
                 worst = max(worst, 3)
         return worst

@@ -281,6 +281,12 @@ def cmd_signals(c: Client, a):
 
 
 def cmd_report(c: Client, a):
+    path = c.save_run_report(a.run, a.out)
+    _out(a, {"run": a.run, "path": str(path)},
+         f"wrote {path}: the test report of run {a.run} (HTML, {path.stat().st_size} bytes)")
+
+
+def cmd_plots(c: Client, a):
     run = c.get_run(a.run)
     spec = c.get_spec(run["spec_id"]) if run.get("spec_id") is not None else None
     sig = c.run_signals(a.run, ["aref", "a", "err"], a.decimate)
@@ -544,7 +550,11 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--names", help=f"comma-separated (default {','.join(DEFAULT_SIGNALS)})")
     sp.add_argument("--decimate", type=int)
 
-    sp = add("report", cmd_report, "PNG plots of a finished run")
+    sp = add("report", cmd_report, "save a finished run's test report (the server's HTML page)")
+    sp.add_argument("run", type=int)
+    sp.add_argument("-o", "--out", help="output file, or a directory (default runID-report.html)")
+
+    sp = add("plots", cmd_plots, "PNG plots of a finished run (matplotlib, drawn here)")
     sp.add_argument("run", type=int)
     sp.add_argument("--out", required=True, help="output directory")
     sp.add_argument("--decimate", type=int)

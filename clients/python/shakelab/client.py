@@ -249,6 +249,26 @@ class Client:
         return self.request("GET", f"/api/v1/runs/{int(run_id)}/export", params={"format": format},
                             timeout_s=max(self.timeout_s, 60), raw=True).content
 
+    def run_report_html(self, run_id: int) -> str:
+        """``GET /api/v1/runs/{id}/report``: the run's test report, one self-contained HTML page
+        (conditions, the server's verdict, time histories, TRS/RRS, PSD, error spectrum); 409
+        until the run has finished, 410 once its signals were deleted."""
+        resp = self.request("GET", f"/api/v1/runs/{int(run_id)}/report",
+                            timeout_s=max(self.timeout_s, 60), raw=True)
+        resp.encoding = "utf-8"
+        return resp.text
+
+    def save_run_report(self, run_id: int, out: str | Path | None = None) -> Path:
+        """Saves the run's HTML report to ``out`` (a file, or a directory for
+        ``run{ID}-report.html`` in it; default that name here) and returns the path."""
+        html = self.run_report_html(run_id)
+        path = Path(out) if out is not None else Path(f"run{int(run_id)}-report.html")
+        if path.is_dir():
+            path = path / f"run{int(run_id)}-report.html"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(html, encoding="utf-8")
+        return path
+
     def export_identification(self, ident_id: int, format: str = "netcdf") -> bytes:
         """``GET /api/v1/identifications/{id}/export?format=netcdf``: the spectra on
         ``frequency`` (complex ones as NAME_real/NAME_imag) and the identified parameters."""

@@ -82,11 +82,23 @@ def test_run_wait_at_level_then_signals_report(server, approved_ident, short_spe
     sig = server.client().run_signals(run["id"], ["a"], decimate=5)
     np.testing.assert_allclose(arr[:, 2], sig["a"], rtol=1e-6, atol=1e-9)
 
-    rep = tmp_path / "report"
-    run_cli(server, "report", run["id"], "--out", rep)
+    rep = tmp_path / "plots"
+    run_cli(server, "plots", run["id"], "--out", rep)
     for name in ("accel.png", "error_time.png", "error_spectrum.png"):
         assert_png(rep / name)
     assert json.loads((rep / "run.json").read_text())["run"]["id"] == run["id"]
+
+    # The server's HTML report, to a file and into a directory (runID-report.html).
+    html = tmp_path / "r.html"
+    p = run_cli(server, "report", run["id"], "-o", html)
+    assert f"wrote {html}" in p.stdout
+    page = html.read_text(encoding="utf-8")
+    assert page.startswith("<!DOCTYPE html>") and f"Test report: run {run['id']}," in page
+    assert 'id="plot-accel"' in page and "<script" not in page
+    run_cli(server, "report", run["id"], "--out", tmp_path)
+    assert (tmp_path / f"run{run['id']}-report.html").read_text(encoding="utf-8") == page
+    p = run_cli(server, "report", 99999, "-o", tmp_path / "x.html", check=False)
+    assert p.returncode == 1 and "404" in p.stderr and not (tmp_path / "x.html").exists()
 
     lines = run_cli(server, "runs", "list", "--spec", run["spec_id"]).stdout
     assert f"{run['id']:>4}  spec" in lines and "RMS error" in lines

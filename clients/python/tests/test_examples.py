@@ -111,9 +111,14 @@ def test_earthquake_synthetic_record(server, approved_ident, tmp_path):
     assert p.returncode in (0, 3), p.stdout + p.stderr
     assert (out / "synthetic-s1.at2").exists()
     assert "conditioned with a" in p.stdout and "TRS/RRS" in p.stdout, p.stdout
-    run_dirs = list(out.glob("run-*"))
-    assert len(run_dirs) == 1 and (run_dirs[0] / "error_time.png").exists()
-    run = json.loads((run_dirs[0] / "run.json").read_text())
+    runs = list(out.glob("run-*.json"))
+    assert len(runs) == 1, list(out.iterdir())
+    run = json.loads(runs[0].read_text())
+    # the full-level run's report and each pre-run's
+    reports = sorted(out.glob("run-*-report.html"))
+    assert len(reports) == 1 + len(run["run"]["metrics"].get("pre_runs", []))
+    page = (out / f"run-{run['run']['id']}-report.html").read_text(encoding="utf-8")
+    assert 'id="plot-trs"' in page and 'id="verdict-word"' in page
     assert run["spec"]["spec"]["reference"]["kind"] == "record"
     assert run["spec"]["spec"]["reference"]["conditioning"]["mode"] == "auto"
     # the server's peak is the record's peak (0.05 g) after its own conditioning
@@ -132,4 +137,4 @@ def test_earthquake_real_record_plays_at_full_scale_conditioned(server, approved
     assert "the server refused" not in p.stdout, p.stdout + p.stderr  # 0.39 m as recorded
     assert "completed" in p.stdout, p.stdout + p.stderr
     assert p.returncode in (0, 3), p.stdout + p.stderr
-    assert list(out.glob("run-*/accel.png"))
+    assert list(out.glob("run-*-report.html")), list(out.iterdir())
