@@ -60,6 +60,17 @@ std::string spec_rows(const json& spec) {
   return o;
 }
 
+// The estimator used, and what was asked when that differs (auto chooses one, issue 19).
+std::string estimator(const json& ident) {
+  const json& asked = at(at(ident, "request"), "estimator");
+  const json& used = at(at(ident, "quality"), "estimator");
+  if (!used.is_string() || used == asked) return cell(asked);
+  std::string out = cell(used) + " (asked " + cell(asked) + ")";
+  if (at(at(ident, "quality"), "estimator_reason").is_string())
+    out += ": " + cell(at(at(ident, "quality"), "estimator_reason"));
+  return out;
+}
+
 std::string identification_rows(const json& run, const json& ident) {
   if (!at(run, "identification_id").is_number()) return row("identification", "none");
   if (!ident.is_object())
@@ -67,7 +78,7 @@ std::string identification_rows(const json& run, const json& ident) {
   const json& rq = at(ident, "request");
   std::string o = "id " + cell(at(ident, "id")) + ", " + cell(at(ident, "status")) +
                   (ident.value("approved", false) ? ", approved" : ", not approved now") +
-                  ", estimator " + cell(at(rq, "estimator")) + ", " + cell(at(rq, "blocks")) +
+                  ", estimator " + estimator(ident) + ", " + cell(at(rq, "blocks")) +
                   " blocks x " + cell(at(rq, "block_duration_s")) + " s";
   const json& q = at(ident, "quality");
   if (q.is_object())

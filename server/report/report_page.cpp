@@ -58,6 +58,16 @@ std::string verdict_section(const ReportData& d, const std::string& word) {
     for (const auto& [k, v] : m.items())
       if ((k.rfind("accel_error_", 0) == 0 || k.find("peak_") == 0) && v.is_number())
         t += "<tr><th>" + escape(k) + "</th><td>" + cell(v) + "</td></tr>";
+  // Issue 19: the error against the reference as the user gave it besides the one as played.
+  if (at(m, "reference_as_given").is_boolean()) {
+    std::string played = m["reference_as_given"].get<bool>()
+                             ? "as given"
+                             : "changed from the one given by " +
+                                   cell(at(m, "reference_difference_rms_m_s2")) + " m/s\u00b2 rms";
+    if (at(m, "reference_reason").is_string())
+      played += " (" + cell(at(m, "reference_reason")) + ")";
+    t += "<tr><th>reference played</th><td id=\"reference-played\">" + played + "</td></tr>";
+  }
   for (const char* k : {"response_spectrum", "psd"}) {
     const json& c = at(m, k);
     if (!c.is_object()) continue;

@@ -55,6 +55,7 @@ TEST(OpenApi, EveryContractRouteIsDocumentedWithResponses) {
       {"GET", "/api/v1/runs"},
       {"GET", "/api/v1/runs/{id}"},
       {"GET", "/api/v1/runs/{id}/signals"},
+      {"GET", "/api/v1/runs/{id}/report"},
       {"POST", "/api/v1/runs/{id}/abort"},
       {"DELETE", "/api/v1/runs/{id}"},
       {"GET", "/api/v1/runs/{id}/export"},

@@ -98,7 +98,7 @@ try {
   check(h1.includes(NAME), "the spec's name (markup) shows as text");
   check(await page.$$eval("script, img, link, iframe, object", (e) => e.length) === 0, "no script, img, link, iframe or object element");
   const text = await page.textContent("#conditions");
-  check(text.includes("estimator h1") && text.includes("noise true, seed 2"), "conditions name the estimator, noise and seed");
+  check(/estimator (h1|h2|hv)/.test(text) && text.includes("noise true, seed 2"), "conditions name the estimator, noise and seed");
 
   const s2 = await api("POST", "/api/v1/specs", spec("no spectral criteria", false), token);
   const r2 = await waitJob("runs", (await api("POST", "/api/v1/runs", { spec_id: s2.id, simulation: { noise: false, seed: 1 } }, token)).id, token);
