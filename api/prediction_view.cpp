@@ -39,9 +39,10 @@ nlohmann::json to_json(const jobs::Prediction& p, double level_db, std::int64_t 
   for (const auto& x : p.quantities) {
     q[x.name] = {{"peak", x.peak},
                  {"limit", x.limit},
-                 {"margin", x.margin},
+                 {"margin", std::isfinite(x.margin) ? nlohmann::json(x.margin) : nlohmann::json()},
                  {"unit", x.unit},
                  {"at_s", x.at_s}};
+    if (!x.reason.empty()) q[x.name]["reason"] = x.reason;
   }
   return {
       {"feasible", p.feasible},
@@ -58,8 +59,10 @@ std::string infeasible_detail(const jobs::Prediction& p, double level_db) {
     if (x.name != p.limiting) continue;
     return "the table cannot play this reference at level_db " + fmt_num(level_db) +
            ": predicted " + x.name + " " + fmt_num(x.peak) + " " + x.unit + " against its limit " +
-           fmt_num(x.limit) + " " + x.unit + " (margin " + fmt_num(100.0 * x.margin) +
-           " %) at t = " + fmt_num(x.at_s) + " s; the largest feasible level is " +
+           fmt_num(x.limit) + " " + x.unit +
+           (std::isfinite(x.margin) ? " (margin " + fmt_num(100.0 * x.margin) + " %)"
+                                    : " (" + x.reason + ")") +
+           " at t = " + fmt_num(x.at_s) + " s; the largest feasible level is " +
            fmt_num(level_db + p.max_feasible_level_db) + " dB";
   }
   return "the prediction is infeasible";

@@ -16,14 +16,17 @@
 
 namespace shakelab::jobs {
 
-/// One predicted peak against its limit; margin = 1 - peak / limit (negative: infeasible).
+/// One predicted peak against its limit; margin = 1 - peak / limit (negative: infeasible). The
+/// flow's limit varies with the pressure drop: where it is zero while flow is needed the margin
+/// is -infinity and `reason` says why.
 struct PredictedQuantity {
   std::string name;  ///< displacement, velocity, flow, force, valve_command, pressure_high, ...
   std::string unit;
   double peak = 0.0;
-  double limit = 0.0;
-  double margin = 0.0;
-  double at_s = 0.0;  ///< when the peak (or the worst ratio) occurs
+  double limit = 0.0;   ///< at the worst instant (the flow's: the valve's capacity then)
+  double margin = 0.0;  ///< -inf when the limit at the worst instant is zero
+  double at_s = 0.0;    ///< when the peak (or the worst ratio) occurs
+  std::string reason;   ///< why the margin is not finite ("" when it is)
 };
 
 struct PredictionLimits {
@@ -42,8 +45,13 @@ struct Prediction {
   /// is the search's ceiling, -40 its floor (then feasible is false at any level searched).
   double max_feasible_level_db = 0.0;
   /// Expected rms of a_ref - a_true: the random error of the identified IF (Bendat's
-  /// sqrt((1 - g^2)/(2 n g^2)) per line, n blocks) through the TVC's sensitivity 1/(1 + L),
-  /// plus the accelerometer noise the loop passes on (|L/(1+L)|^2 times its density).
+  /// sqrt((1 - g^2)/(2 n g^2)) per line, n blocks; the low-frequency model's fit error below
+  /// 1 Hz) through the TVC's sensitivity 1/(1 + L), plus the accelerometer noise the loop
+  /// passes on (|L/(1+L)|^2 times its density, to the control rate's Nyquist frequency). L is
+  /// the identified loop gain up to 0.8 of the identification band's top and the rigid
+  /// table's mass line above. Against noisy simulated runs of El Centro: within 5 % at the
+  /// default gains (1, 0.5, 0.25), within 30 % at (2, 1, 0.05), where an unmodelled 1-10 Hz
+  /// residual of FL (~0.5 % of the rms) weighs more (tests/engine/jobs/test_prediction_sim).
   double tracking_error_rms_m_s2 = 0.0;
   double tracking_error_rel = 0.0;  ///< over rms(a_ref)
 };

@@ -22,6 +22,7 @@
 #include "engine/experiments/paper_section4.hpp"
 #include "engine/io/simulated_plant.hpp"
 #include "engine/jobs/job_builder.hpp"
+#include "engine/jobs/prediction.hpp"
 #include "engine/rt/job_runner.hpp"
 #include "engine/rt/loop.hpp"
 #include "engine/signal/conditioning.hpp"
@@ -252,6 +253,15 @@ int main(int argc, char** argv) {
     in.level_scale = 1.0;
     Outcome o = run(plant, in, known, ident, 2);
     print("no pre-run", o);
+    {
+      jobs::PredictionLimits pl;
+      pl.interlocks = lim;
+      pl.accel_noise_rms_m_s2 =
+          g_run_noise ? pp.sensors.noise_rms_v * pp.sensors.accel_gain_m_s2_v : 0.0;
+      const auto pr = jobs::predict_run(a, ident, known, pl, gains);
+      std::printf("  predicted tracking error %.3f %% (%.5f m/s^2)\n", 100 * pr.tracking_error_rel,
+                  pr.tracking_error_rms_m_s2);
+    }
     spectra(o, dt);
     std::vector<double> drive = o.drive;
     std::uint64_t seed = 3;

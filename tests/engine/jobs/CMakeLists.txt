@@ -13,3 +13,6 @@ endforeach()
 # Issue 19: the reference as played against the reference as given.
 shakelab_gtest(jobs_test_played_reference SOURCES test_played_reference.cpp
   LIBS shakelab_engine LABELS engine jobs)
+# The prediction's tracking error against noisy simulated runs of El Centro (issue 15).
+shakelab_gtest(test_jobs_prediction_sim SOURCES test_prediction_sim.cpp
+  LIBS shakelab_engine shakelab_api LABELS engine jobs)

@@ -87,6 +87,14 @@ TEST(Prediction, RefusesWhatTheValveCannotDoAndFindsTheLargestLevel) {
   EXPECT_TRUE(p.limiting == "flow" || p.limiting == "valve_command") << p.limiting;
   EXPECT_LT(q(p, p.limiting).margin, 0.0);
   EXPECT_LT(p.max_feasible_level_db, 0.0);
+  // 203 kN of inertia force is beyond supply x area (165 kN): at the peak a chamber would sit
+  // above supply pressure and the valve could pass no flow into it. That is no capacity at
+  // all, an infinite ratio: the margin is -inf with the reason, not a made-up large number.
+  const auto& flow = q(p, "flow");
+  EXPECT_TRUE(std::isinf(flow.margin) && flow.margin < 0) << flow.margin;
+  EXPECT_EQ(flow.limit, 0.0);
+  EXPECT_NE(flow.reason.find("no capacity left at t = "), std::string::npos) << flow.reason;
+  EXPECT_TRUE(q(p, "force").reason.empty() && std::isfinite(q(p, "force").margin));
   // At the level it names the prediction fits; a little above it does not.
   auto at = [&](double db) {
     auto a = sine(40.0, dt);
