@@ -90,10 +90,10 @@ std::vector<PredictedQuantity> evaluate(const Unit& u, double scale, double dt,
                                       make("valve_command", "V", wu)};
   q.push_back({"pressure_high", "Pa", p_hi, lim.interlocks.pressure_max_pa,
                (lim.interlocks.pressure_max_pa - p_hi) / (lim.interlocks.pressure_max_pa - pm),
-               t_hi});
+               t_hi, {}});
   q.push_back({"pressure_low", "Pa", p_lo, lim.interlocks.pressure_min_pa,
                (p_lo - lim.interlocks.pressure_min_pa) / (pm - lim.interlocks.pressure_min_pa),
-               t_lo});
+               t_lo, {}});
   return q;
 }
 

@@ -100,11 +100,18 @@ def test_prediction_refuses_what_the_table_cannot_do_and_names_why(lab):
     p = lab.get(f"/api/v1/specs/{spec['id']}/prediction").json()
     assert p["feasible"] is False, p
     assert p["limiting"] in ("force", "valve_command", "flow"), p
-    assert p["quantities"][p["limiting"]]["margin"] < 0
+    q = p["quantities"][p["limiting"]]
+    # A flow with no pressure drop left at its worst instant has no margin at all: null with the
+    # reason, never a made-up large negative number (it was -999999, "-99999900 %").
+    if q["margin"] is None:
+        assert p["limiting"] == "flow" and q["limit"] == 0 and "no capacity left" in q["reason"], q
+    else:
+        assert q["margin"] < 0 and "reason" not in q, q
     assert p["max_feasible_level_db"] < -3
     r = lab.post("/api/v1/runs", {"spec_id": spec["id"]}, role="operator")
     prob = assert_problem(r, 422, "validation", "/level_db")
     assert p["limiting"] in prob["detail"] and "largest feasible level" in prob["detail"]
+    assert "99999" not in prob["detail"], prob["detail"]
     assert lab.get("/api/v1/table").json()["state"] == "idle"
 
 

@@ -102,13 +102,17 @@ Fixture& fixture() {
   return f;
 }
 
+// Predicted over true error within `tolerance` (relative) at these gains.
+void expect_prediction(const control::TvcGains& gains, double tolerance) {
+  const double truth = fixture().true_error_rel(gains), predicted = fixture().predicted_rel(gains);
+  std::printf("El Centro, gains (%g, %g, %g): predicted %.3f %%, true %.3f %%\n", gains.kd,
+              gains.kv, gains.ka, 100 * predicted, 100 * truth);
+  EXPECT_NEAR(predicted / truth, 1.0, tolerance);
+}
+
 TEST(PredictionAgainstSimulation, DefaultGainsElCentroWithin15Percent) {
   // Sensor noise the loop passes on dominates here (1.5 % of the record's rms above 100 Hz).
-  const control::TvcGains gains{1.0, 0.5, 0.25};
-  const double truth = fixture().true_error_rel(gains), predicted = fixture().predicted_rel(gains);
-  std::printf("El Centro, gains (1, 0.5, 0.25): predicted %.3f %%, true %.3f %%\n", 100 * predicted,
-              100 * truth);
-  EXPECT_NEAR(predicted / truth, 1.0, 0.15);
+  expect_prediction({1.0, 0.5, 0.25}, 0.15);
 }
 
 TEST(PredictionAgainstSimulation, SeismicGainsElCentroWithin35Percent) {
@@ -116,11 +120,7 @@ TEST(PredictionAgainstSimulation, SeismicGainsElCentroWithin35Percent) {
   // model does not hold (about 0.5 % of the rms, proportional to the level) weighs more: with
   // the 16 x 20 s identification of build/tests/bench/seismic_goals the prediction reads
   // 0.80 % against 1.12 % true; here (8 x 10 s) 0.88 % against 0.88 %.
-  const control::TvcGains gains{2.0, 1.0, 0.05};
-  const double truth = fixture().true_error_rel(gains), predicted = fixture().predicted_rel(gains);
-  std::printf("El Centro, gains (2, 1, 0.05): predicted %.3f %%, true %.3f %%\n", 100 * predicted,
-              100 * truth);
-  EXPECT_NEAR(predicted / truth, 1.0, 0.35);
+  expect_prediction({2.0, 1.0, 0.05}, 0.35);
 }
 
 }  // namespace
