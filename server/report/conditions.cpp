@@ -78,8 +78,8 @@ std::string identification_rows(const json& run, const json& ident) {
   const json& rq = at(ident, "request");
   std::string o = "id " + cell(at(ident, "id")) + ", " + cell(at(ident, "status")) +
                   (ident.value("approved", false) ? ", approved" : ", not approved now") +
-                  ", estimator " + estimator(ident) + ", " + cell(at(rq, "blocks")) +
-                  " blocks x " + cell(at(rq, "block_duration_s")) + " s";
+                  ", estimator " + estimator(ident) + ", " + cell(at(rq, "blocks")) + " blocks x " +
+                  cell(at(rq, "block_duration_s")) + " s";
   const json& q = at(ident, "quality");
   if (q.is_object())
     o += "; coherence in band: mean " + cell(at(q, "mean_coherence_in_band")) + ", min " +

@@ -17,12 +17,13 @@ namespace shakelab::server::report {
 namespace {
 using nlohmann::json;
 
+// The page's points of a time history (peaks kept, report/svg_plot.hpp).
 Trace time_trace(const std::vector<double>& v, double dt_s) {
   Trace t;
-  t.y = v;
-  t.x.resize(v.size());
-  for (std::size_t i = 0; i < v.size(); ++i) t.x[i] = static_cast<double>(i) * dt_s;
-  envelope_decimate(t.x, t.y, kPlotBuckets);
+  for (const std::size_t i : envelope_indices(v, kPlotBuckets)) {
+    t.x.push_back(static_cast<double>(i) * dt_s);
+    t.y.push_back(v[i]);
+  }
   return t;
 }
 

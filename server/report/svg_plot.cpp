@@ -108,12 +108,14 @@ std::size_t line_path(const Frame& f, const std::vector<double>& x, const std::v
 
 }  // namespace
 
-void envelope_decimate(std::vector<double>& x, std::vector<double>& y, std::size_t buckets) {
-  const std::size_t n = std::min(x.size(), y.size());
-  if (buckets == 0 || n <= 2 * buckets) return;
-  std::vector<double> ox, oy;
-  ox.reserve(2 * buckets);
-  oy.reserve(2 * buckets);
+std::vector<std::size_t> envelope_indices(std::span<const double> y, std::size_t buckets) {
+  const std::size_t n = y.size();
+  std::vector<std::size_t> out;
+  if (buckets == 0 || n <= 2 * buckets) {
+    for (std::size_t i = 0; i < n; ++i) out.push_back(i);
+    return out;
+  }
+  out.reserve(2 * buckets);
   for (std::size_t b = 0; b < buckets; ++b) {
     const std::size_t i0 = b * n / buckets, i1 = (b + 1) * n / buckets;
     std::size_t lo = i0, hi = i0;
@@ -121,13 +123,10 @@ void envelope_decimate(std::vector<double>& x, std::vector<double>& y, std::size
       if (y[i] < y[lo]) lo = i;
       if (y[i] > y[hi]) hi = i;
     }
-    for (std::size_t i : {std::min(lo, hi), std::max(lo, hi)}) {
-      ox.push_back(x[i]);
-      oy.push_back(y[i]);
-    }
+    out.push_back(std::min(lo, hi));
+    out.push_back(std::max(lo, hi));
   }
-  x = std::move(ox);
-  y = std::move(oy);
+  return out;
 }
 
 std::string render_svg(const Plot& p) {

@@ -2,6 +2,8 @@
 /// @file Line plots as inline SVG for the run report: linear or logarithmic axes with ticks,
 /// series drawn as paths, tolerance bands as filled areas, a legend. The page loads nothing:
 /// every plot is markup in the page. Labels are escaped (report/html.hpp).
+#include <cstddef>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -48,8 +50,10 @@ struct Plot {
 /// drawable point says so in its frame instead.
 [[nodiscard]] std::string render_svg(const Plot& plot);
 
-/// At most 2 * buckets points of (x, y) keeping each bucket's minimum and maximum in order, so
-/// peaks survive the decimation of a long time history. Shorter inputs come back as given.
-void envelope_decimate(std::vector<double>& x, std::vector<double>& y, std::size_t buckets);
+/// The indices of y to plot: all of them when there are at most 2 * buckets, else each of
+/// `buckets` equal runs' minimum and maximum in order, so peaks survive the decimation of a long
+/// time history.
+[[nodiscard]] std::vector<std::size_t> envelope_indices(std::span<const double> y,
+                                                        std::size_t buckets);
 
 }  // namespace shakelab::server::report

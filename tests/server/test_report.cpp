@@ -70,21 +70,19 @@ TEST(ReportSvg, SeriesAreDrawnPointByPointAndLogAxesSkipWhatTheyCannotShow) {
 }
 
 TEST(ReportSvg, EnvelopeDecimationKeepsEveryBucketsExtremes) {
-  std::vector<double> x(100000), y(100000);
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    x[i] = static_cast<double>(i);
-    y[i] = std::sin(0.001 * static_cast<double>(i));
-  }
+  std::vector<double> y(100000);
+  for (std::size_t i = 0; i < y.size(); ++i) y[i] = std::sin(0.001 * static_cast<double>(i));
   y[54321] = 7.5;   // a spike one sample wide
   y[12345] = -9.0;  // and a dip
-  envelope_decimate(x, y, 500);
-  ASSERT_EQ(x.size(), 1000u);
-  EXPECT_EQ(*std::max_element(y.begin(), y.end()), 7.5);
-  EXPECT_EQ(*std::min_element(y.begin(), y.end()), -9.0);
-  EXPECT_TRUE(std::is_sorted(x.begin(), x.end()));
-  std::vector<double> sx{1, 2}, sy{3, 4};
-  envelope_decimate(sx, sy, 500);  // short: unchanged
-  EXPECT_EQ(sy, (std::vector<double>{3, 4}));
+  const auto idx = envelope_indices(y, 500);
+  ASSERT_EQ(idx.size(), 1000u);
+  EXPECT_TRUE(std::is_sorted(idx.begin(), idx.end()));
+  double top = -1e9, bottom = 1e9;
+  for (auto i : idx) top = std::max(top, y[i]), bottom = std::min(bottom, y[i]);
+  EXPECT_EQ(top, 7.5);
+  EXPECT_EQ(bottom, -9.0);
+  const std::vector<double> few{3, 4, 5};
+  EXPECT_EQ(envelope_indices(few, 500), (std::vector<std::size_t>{0, 1, 2}));  // short: all
 }
 
 TEST(ReportPage, VerdictWordsAreTheServersOwn) {
