@@ -114,7 +114,8 @@ def main(argv=None) -> int:
                 print(f"  prediction: feasible {p['feasible']} (limiting {p['limiting']}, largest level "
                       f"{p['max_feasible_level_db']:+.1f} dB); valve command {q['valve_command']['peak']:.2f} of "
                       f"{q['valve_command']['limit']:.0f} V, flow {1000 * q['flow']['peak']:.2f} l/s, "
-                      f"force {q['force']['peak'] / 1000:.1f} of {q['force']['limit'] / 1000:.0f} kN")
+                      f"force {q['force']['peak'] / 1000:.1f} of {q['force']['limit'] / 1000:.0f} kN; "
+                      f"tracking error {100 * p['tracking_error']['rel']:.2f} % of the rms expected")
             except ShakeLabError as e:
                 print(f"  prediction unavailable: {e}")
             wait_table_idle(c, a.timeout)
@@ -128,11 +129,16 @@ def main(argv=None) -> int:
             m = run.get("metrics") or {}
             rs = m.get("response_spectrum") or {}
             verdict = run_verdict(run)[0] or "NO CRITERIA"
-            err = m.get("accel_error_rms_true_m_s2", m.get("accel_error_rms_m_s2"))
+            true, measured = m.get("accel_error_rms_true_m_s2"), m.get("accel_error_rms_m_s2")
+            ref_rms = s.get("rms_accel_m_s2") or 0
+            err = (f"rms error {true:.4f} m/s² against the true acceleration "
+                   f"({100 * true / ref_rms:.2f} % of the rms), {measured:.4f} measured"
+                   if true is not None and measured is not None and ref_rms > 0
+                   else f"rms error {measured} m/s² measured")
             pre = [x.get("run_id") for x in m.get("pre_runs", [])]
             reasons = (m.get("acceptance") or {}).get("reasons") or []
             print(f"  run {run.id} {run.status}: {verdict}; TRS/RRS {rs.get('ratio_min', 0):.3f}.."
-                  f"{rs.get('ratio_max', 0):.3f}, rms error {err} m/s²"
+                  f"{rs.get('ratio_max', 0):.3f}, {err}"
                   + (f", pre-runs {pre}" if pre else "")
                   + (f"; {'; '.join(reasons)}" if reasons else ""))
             (out / f"run-{run.id}.json").write_text(json.dumps({"run": run, "spec": spec}, indent=1, default=str))
