@@ -406,4 +406,10 @@ double parse_telemetry_client_message(std::string_view text, double max_rate_hz)
   return r;
 }
 
+json telemetry_rate(double rate_hz) { return {{"type", "rate"}, {"rate_hz", rate_hz}}; }
+
+json telemetry_error(const Problem& problem) {
+  return {{"type", "error"}, {"problem", to_json(problem)}};
+}
+
 }  // namespace shakelab::api

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "api/problem.hpp"
 #include "api/query.hpp"
 #include "engine/rt/interlocks.hpp"
 #include "engine/rt/job.hpp"
@@ -224,5 +225,9 @@ struct TelemetryEventView {
 /// Client -> server text `{"rate_hz": R}`: returns R, or throws ApiError 422 (field "/rate_hz")
 /// for anything but 0 < R <= max_rate_hz (400 for malformed JSON).
 [[nodiscard]] double parse_telemetry_client_message(std::string_view text, double max_rate_hz);
+/// The answer to a client message: `{"type":"rate","rate_hz":R}` with the rate now in effect.
+[[nodiscard]] nlohmann::json telemetry_rate(double rate_hz);
+/// The answer to an invalid client message: `{"type":"error","problem":{...RFC 7807...}}`.
+[[nodiscard]] nlohmann::json telemetry_error(const Problem& problem);
 
 }  // namespace shakelab::api

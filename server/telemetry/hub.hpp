@@ -52,6 +52,7 @@ class Hub {
 
   /// Clamps a requested rate to a divisor of the loop rate within [1, max] Hz.
   [[nodiscard]] double clamp_rate(double requested_hz) const;
+  [[nodiscard]] double max_sample_rate_hz() const noexcept { return s_.max_sample_rate_hz; }
 
  private:
   void emit_frame();

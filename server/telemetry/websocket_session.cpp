@@ -4,6 +4,9 @@
 #include <boost/asio/post.hpp>
 #include <nlohmann/json.hpp>
 
+#include "api/mapping.hpp"
+#include "api/problem.hpp"
+
 namespace shakelab::server::telemetry {
 namespace beast = boost::beast;
 namespace websocket = beast::websocket;
@@ -57,14 +60,21 @@ void WebSocketSession::do_read() {
 
 void WebSocketSession::on_read(beast::error_code ec, std::size_t) {
   if (ec) return close_out();
-  // The only client message: {"rate_hz": N}. Anything else is ignored.
+  // The only client message is {"rate_hz": R}, parsed by the same (fuzzed) api function the
+  // contract documents. The answer says what happened: the rate in effect (rounded to a whole
+  // decimation of the loop rate), or a problem naming what was wrong; the stream goes on.
+  std::string reply;
   try {
-    auto j = nlohmann::json::parse(beast::buffers_to_string(read_buf_.data()));
-    if (j.is_object() && j.contains("rate_hz") && j["rate_hz"].is_number())
-      rate_hz_ = hub_.clamp_rate(j["rate_hz"].get<double>());
-  } catch (const std::exception&) {
+    const double r = api::parse_telemetry_client_message(beast::buffers_to_string(read_buf_.data()),
+                                                         hub_.max_sample_rate_hz());
+    rate_hz_ = hub_.clamp_rate(r);
+    reply = api::telemetry_rate(rate_hz_).dump();
+  } catch (const api::ApiError& e) {
+    reply = api::telemetry_error(e.problem())
+                .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   }
   read_buf_.consume(read_buf_.size());
+  enqueue(std::make_shared<const std::string>(std::move(reply)), false);
   do_read();
 }
 
