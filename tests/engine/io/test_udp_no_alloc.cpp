@@ -1,5 +1,5 @@
 // Zero heap allocations in UdpPlant's cycle, in both session modes: the global operator
-// new/delete of this executable count (as tests/engine/rt/test_no_alloc does) while the test
+// new/delete of this executable count (tests/engine/counting_new.hpp) while the test
 // thread runs 10,000 write/advance/read cycles and the emulator answers on its own thread.
 #include <gtest/gtest.h>
 
@@ -7,26 +7,8 @@
 #include <cstdlib>
 #include <new>
 
+#include "../counting_new.hpp"
 #include "io_test_support.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept {
-  if (p != nullptr && g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  std::free(p);
-}
-void operator delete[](void* p) noexcept { operator delete(p); }
-void operator delete(void* p, std::size_t) noexcept { operator delete(p); }
-void operator delete[](void* p, std::size_t) noexcept { operator delete(p); }
 
 namespace shakelab::io {
 namespace {

@@ -1,5 +1,5 @@
 // Zero heap allocations in the cycle: the global operator new/delete of this executable are
-// replaced by counting versions (as Drake's LimitMalloc does) and the count is read around
+// replaced by counting versions (tests/engine/counting_new.hpp) and the count is read around
 // 10,000+ cycles of a run, through the shared cycle code and through the loop thread.
 #include <gtest/gtest.h>
 
@@ -9,36 +9,10 @@
 #include <new>
 #include <thread>
 
+#include "../counting_new.hpp"
 #include "engine/rt/job_runner.hpp"
 #include "engine/rt/loop.hpp"
 #include "rt_test_support.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  return std::malloc(n == 0 ? 1 : n);
-}
-void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
-namespace {
-void counted_free(void* p) noexcept {
-  if (p != nullptr && g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  std::free(p);
-}
-}  // namespace
-void operator delete(void* p) noexcept { counted_free(p); }
-void operator delete[](void* p) noexcept { counted_free(p); }
-void operator delete(void* p, std::size_t) noexcept { counted_free(p); }
-void operator delete[](void* p, std::size_t) noexcept { counted_free(p); }
 
 namespace shakelab::rt {
 namespace {
