@@ -1,3 +1,4 @@
+#include <malloc.h>
 #include <sys/stat.h>
 
 #include <csignal>
@@ -25,7 +26,16 @@ Config resolve_config(const std::string& file, const std::optional<std::string>&
   return c;
 }
 
+/// Jobs hand large buffers (recordings, spectra, signals) back when they end. With glibc's
+/// default, the first such free raises the mmap threshold to its size, so later buffers come
+/// from the heap, fragment it and stay resident: measured with a 400 s run, peak RSS 1.50 GB
+/// and 753 MB still held when idle; with a fixed 256 KiB threshold (every large buffer its own
+/// mapping, returned when freed), 1.19 GB (the job's stated 0.97 GiB over 118 MB at rest) and
+/// 124 MB when idle. Not on the loop: its buffers are allocated before a job starts.
+void keep_large_buffers_out_of_the_heap() { (void)mallopt(M_MMAP_THRESHOLD, 256 * 1024); }
+
 int run_serve(const ServeOptions& o) {
+  keep_large_buffers_out_of_the_heap();
   Config cfg = resolve_config(o.config_file, o.data_dir);
   if (o.bind) cfg.server.bind = *o.bind;
   if (o.port) cfg.server.port = *o.port;
