@@ -86,20 +86,16 @@ json list_to_json(json items, std::int64_t total, const Pagination& page) {
           {"offset", page.offset}};
 }
 
-json to_json(const LoopFiguresView& l) {
-  return {{"cycles", l.cycles},
-          {"compute_us",
-           {{"p50", l.compute_us_p50},
-            {"p99", l.compute_us_p99},
-            {"p999", l.compute_us_p999},
-            {"max", l.compute_us_max}}},
-          {"lateness_us",
-           {{"p50", l.lateness_us_p50},
-            {"p99", l.lateness_us_p99},
-            {"p999", l.lateness_us_p999},
-            {"max", l.lateness_us_max}}},
-          {"overruns", l.overruns},
-          {"longest_overrun_burst", l.longest_overrun_burst}};
+json to_json(const rt::LoopStatsSnapshot& l) {
+  auto us = [](const rt::LatencySummary& q) {
+    return json{{"p50", q.p50_s * 1e6},
+                {"p99", q.p99_s * 1e6},
+                {"p999", q.p999_s * 1e6},
+                {"max", q.max_s * 1e6}};
+  };
+  return {{"cycles", l.cycles},          {"paced_cycles", l.paced_cycles},
+          {"compute_us", us(l.compute)}, {"lateness_us", us(l.lateness)},
+          {"overruns", l.overruns},      {"longest_overrun_burst", l.longest_overrun_burst}};
 }
 
 json to_json(const TableView& t) {
@@ -278,49 +274,6 @@ json frf_to_json(const sysid::FrequencyResponse& f, const sysid::FrequencyRespon
   return j;
 }
 
-json to_json(const RunMetricsView& m) {
-  json bands = json::array();
-  for (const auto& b : m.band_rms_error) {
-    bands.push_back({{"band_hz", {b.band_lo_hz, b.band_hi_hz}}, {"rms_m_s2", b.rms_m_s2}});
-  }
-  return {{"accel_error_rms_m_s2", m.accel_error_rms_m_s2},
-          {"accel_error_peak_m_s2", m.accel_error_peak_m_s2},
-          {"accel_error_rms_rel", m.accel_error_rms_rel},
-          {"accel_error_rms_true_m_s2", opt(m.accel_error_rms_true_m_s2)},
-          {"peak_displacement_m", m.peak_displacement_m},
-          {"peak_velocity_m_s", m.peak_velocity_m_s},
-          {"peak_accel_m_s2", m.peak_accel_m_s2},
-          {"reference_peak_accel_m_s2", m.reference_peak_accel_m_s2},
-          {"duration_s", m.duration_s},
-          {"band_rms_error_m_s2", std::move(bands)},
-          {"acceptance_passed", opt(m.acceptance_passed)},
-          {"accel_error_rms_given_m_s2", m.accel_error_rms_given_m_s2},
-          {"accel_error_rms_given_true_m_s2", opt(m.accel_error_rms_given_true_m_s2)},
-          {"accel_error_rms_conditioned_m_s2", opt(m.accel_error_rms_conditioned_m_s2)},
-          {"reference_difference_rms_m_s2", m.reference_difference_rms_m_s2},
-          {"reference_as_given", m.reference_as_given},
-          {"reference_reason", m.reference_reason}};
-}
-
-json to_json(const RunView& r) {
-  return {{"id", r.id},
-          {"status", r.status},
-          {"spec_id", r.spec_id},
-          {"identification_id", opt(r.identification_id)},
-          {"level_db", r.level_db},
-          {"created_at", r.created_at},
-          {"started_at", opt(r.started_at)},
-          {"finished_at", opt(r.finished_at)},
-          {"created_by", r.created_by},
-          {"request", r.request},
-          {"progress", r.progress},
-          {"metrics", r.metrics ? to_json(*r.metrics) : json(nullptr)},
-          {"abort_reason", opt(r.abort_reason)},
-          {"abort_detail", opt(r.abort_detail)},
-          {"abort_time_s", opt(r.abort_time_s)},
-          {"error", opt(r.error)}};
-}
-
 json signals_to_json(const SignalSet& set, const std::vector<std::string>& names, int decimate) {
   const std::size_t n = checked_length(set, names, decimate);
   const auto step = static_cast<std::size_t>(decimate);
@@ -369,20 +322,6 @@ std::string signals_to_csv(const SignalSet& set, const std::vector<std::string>&
 
 json telemetry_hello(double rate_hz, double frame_rate_hz) {
   return {{"type", "hello"}, {"rate_hz", rate_hz}, {"frame_rate_hz", frame_rate_hz}};
-}
-
-json telemetry_frame(const TelemetryFrameView& f) {
-  json samples = json::object();
-  for (const auto& [name, v] : f.samples) samples[name] = v;
-  return {{"type", "frame"},
-          {"seq", f.seq},
-          {"t0_s", f.t0_s},
-          {"dt_s", f.dt_s},
-          {"job", to_json(f.job)},
-          {"dropped", f.dropped},
-          {"samples", std::move(samples)},
-          {"rms_error_m_s2", opt(f.rms_error_m_s2)},
-          {"state", f.state}};
 }
 
 json telemetry_state(std::string_view state, const std::optional<JobRef>& job) {

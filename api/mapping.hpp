@@ -1,7 +1,9 @@
 #pragma once
-/// @file JSON of the responses the server returns (CONTRACT.md), built from plain view structs
-/// the server fills from storage records and engine objects (the list and signals routes read
-/// their query parameters with api/query.hpp); telemetry message builders. Not real-time code (the
+/// @file JSON of the responses the server returns (CONTRACT.md): engine value types serialised
+/// directly (to_json of rt::LoopStatsSnapshot, sysid results; a run's metrics in run_outcome.hpp),
+/// a few view structs for what the server assembles from several sources (the table's status,
+/// a spec or identification with its archive metadata; the list and signals routes read their
+/// query parameters with api/query.hpp); telemetry message builders. Not real-time code (the
 /// telemetry hub calls the builders on its own thread, never the loop).
 #include <cstdint>
 #include <optional>
@@ -16,6 +18,7 @@
 #include "api/query.hpp"
 #include "engine/rt/interlocks.hpp"
 #include "engine/rt/job.hpp"
+#include "engine/rt/loop_stats.hpp"
 #include "engine/sysid/identification_result.hpp"
 
 namespace shakelab::api {
@@ -40,15 +43,9 @@ struct JobRef {
                                           const Pagination& page);
 
 // ---------------------------------------------------------------- table
-/// Loop timing figures (issue 6). Microseconds.
-struct LoopFiguresView {
-  std::uint64_t cycles = 0;
-  double compute_us_p50 = 0, compute_us_p99 = 0, compute_us_p999 = 0, compute_us_max = 0;
-  double lateness_us_p50 = 0, lateness_us_p99 = 0, lateness_us_p999 = 0, lateness_us_max = 0;
-  std::uint64_t overruns = 0;
-  std::uint64_t longest_overrun_burst = 0;
-};
-[[nodiscard]] nlohmann::json to_json(const LoopFiguresView& loop);
+/// Loop figures (issue 6): `{"cycles", "paced_cycles", "compute_us": {"p50", "p99", "p999",
+/// "max"}, "lateness_us": {..}, "overruns", "longest_overrun_burst"}`, in microseconds.
+[[nodiscard]] nlohmann::json to_json(const rt::LoopStatsSnapshot& loop);
 
 struct FaultView {
   std::string reason;  ///< stroke | velocity | pressure | saturation | rms_error | sensor |
@@ -70,7 +67,7 @@ struct TableView {
   std::optional<CurrentJobView> current_job;
   std::optional<std::int64_t> approved_identification_id;
   std::optional<FaultView> fault;
-  std::optional<LoopFiguresView> loop;  ///< null until the loop has run
+  std::optional<rt::LoopStatsSnapshot> loop;  ///< null until the loop has run
 };
 [[nodiscard]] nlohmann::json to_json(const TableView& table);
 
@@ -126,57 +123,8 @@ void quality_details_from_json(const nlohmann::json& j, sysid::IdentificationQua
                                          const sysid::FrequencyResponse& voltage, int decimate);
 
 // ---------------------------------------------------------------- runs
-struct BandErrorView {
-  double band_lo_hz = 0.0;
-  double band_hi_hz = 0.0;
-  double rms_m_s2 = 0.0;
-};
-
-struct RunMetricsView {
-  double accel_error_rms_m_s2 = 0.0;
-  double accel_error_peak_m_s2 = 0.0;
-  double accel_error_rms_rel = 0.0;  ///< rms(err) / rms(aref)
-  std::optional<double>
-      accel_error_rms_true_m_s2;  ///< against the simulator's truth; null on hardware
-  double peak_displacement_m = 0.0;
-  double peak_velocity_m_s = 0.0;
-  double peak_accel_m_s2 = 0.0;
-  double reference_peak_accel_m_s2 = 0.0;
-  double duration_s = 0.0;
-  std::vector<BandErrorView> band_rms_error;
-  std::optional<bool> acceptance_passed;  ///< null when the spec has no acceptance threshold
-  /// Issue 19: against the reference as the user gave it (level applied; a conditioned record
-  /// before its conditioning), its true figure (null on hardware), against a conditioned
-  /// record as conditioned (null for any other reference), the rms difference between the
-  /// given and the played reference, and whether (and why) they differ.
-  double accel_error_rms_given_m_s2 = 0.0;
-  std::optional<double> accel_error_rms_given_true_m_s2;
-  std::optional<double> accel_error_rms_conditioned_m_s2;
-  double reference_difference_rms_m_s2 = 0.0;
-  bool reference_as_given = true;
-  std::string reference_reason;
-};
-[[nodiscard]] nlohmann::json to_json(const RunMetricsView& metrics);
-
-struct RunView {
-  std::int64_t id = 0;
-  std::string status = "queued";  ///< queued | running | completed | aborted | failed | interrupted
-  std::int64_t spec_id = 0;
-  std::optional<std::int64_t> identification_id;
-  double level_db = 0.0;
-  std::string created_at;
-  std::optional<std::string> started_at;
-  std::optional<std::string> finished_at;
-  std::string created_by;
-  nlohmann::json request;  ///< to_json(RunRequest)
-  double progress = 0.0;
-  std::optional<RunMetricsView> metrics;
-  std::optional<std::string> abort_reason;
-  std::optional<std::string> abort_detail;
-  std::optional<double> abort_time_s;
-  std::optional<std::string> error;  ///< failed runs
-};
-[[nodiscard]] nlohmann::json to_json(const RunView& run);
+// A run's JSON is written by the server from its archive record (server/lab/views.cpp) and its
+// metrics by run_outcome.hpp from jobs::RunMetrics: no view struct copies them field by field.
 
 // ---------------------------------------------------------------- signals
 /// Named sampled histories sharing one dt_s.
@@ -198,18 +146,7 @@ struct SignalSet {
 // ---------------------------------------------------------------- telemetry (issue 6)
 [[nodiscard]] nlohmann::json telemetry_hello(double rate_hz, double frame_rate_hz);
 
-struct TelemetryFrameView {
-  std::uint64_t seq = 0;
-  double t0_s = 0.0;
-  double dt_s = 1e-3;
-  std::optional<JobRef> job;
-  std::uint64_t dropped = 0;  ///< frames this client lost since the previous frame it received
-  std::vector<std::pair<std::string, std::vector<double>>>
-      samples;  ///< aref, a, err, x, dp, ysp, u
-  std::optional<double> rms_error_m_s2;
-  std::string state;
-};
-[[nodiscard]] nlohmann::json telemetry_frame(const TelemetryFrameView& frame);
+// Frames are built by the telemetry hub (server/telemetry/hub.cpp), once per decimation factor.
 [[nodiscard]] nlohmann::json telemetry_state(std::string_view state,
                                              const std::optional<JobRef>& job);
 

@@ -11,7 +11,33 @@ namespace {
 // A lost sensor leaves a measured peak NaN: JSON has no NaN, null says "not known".
 json finite(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 json finite(const std::optional<double>& v) { return v ? finite(*v) : json(nullptr); }
+json opt(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
 }  // namespace
+
+json to_json(const jobs::RunMetrics& m) {
+  json bands = json::array();
+  for (const auto& b : m.bands)
+    bands.push_back({{"band_hz", {b.lo_hz, b.hi_hz}}, {"rms_m_s2", b.rms_m_s2}});
+  return {{"accel_error_rms_m_s2", m.accel_error_rms_m_s2},
+          {"accel_error_peak_m_s2", m.accel_error_peak_m_s2},
+          {"accel_error_rms_rel", m.accel_error_rms_rel},
+          {"accel_error_rms_true_m_s2", opt(m.accel_error_rms_true_m_s2)},
+          {"peak_displacement_m", m.peak_displacement_m},
+          {"peak_velocity_m_s", m.peak_velocity_m_s},
+          {"peak_accel_m_s2", m.peak_accel_m_s2},
+          {"reference_peak_accel_m_s2", m.reference_peak_accel_m_s2},
+          {"duration_s", m.duration_s},
+          {"band_rms_error_m_s2", std::move(bands)},
+          {"accel_error_rms_given_m_s2", m.accel_error_rms_given_m_s2},
+          {"accel_error_rms_given_true_m_s2", opt(m.accel_error_rms_given_true_m_s2)},
+          {"accel_error_rms_conditioned_m_s2", opt(m.accel_error_rms_conditioned_m_s2)},
+          {"reference_difference_rms_m_s2", m.reference_difference_rms_m_s2},
+          {"reference_as_given", m.reference_as_given},
+          {"reference_reason", m.reference_reason},
+          {"record", to_json(m.record)},
+          {"stop", m.stop ? to_json(*m.stop) : json(nullptr)},
+          {"acceptance_passed", nullptr}};  // the verdict's (add_outcome)
+}
 
 json to_json(const jobs::RecordMetrics& r) {
   return {{"duration_s", r.duration_s},
@@ -50,7 +76,7 @@ jobs::Criteria criteria_of(const SpecDocument& spec) {
   return {a.accel_error_rms_m_s2, a.response_spectrum, a.psd};
 }
 
-void add_outcome(json& metrics, const jobs::RunMetrics& m, const jobs::Verdict& v) {
+void add_outcome(json& metrics, const jobs::Verdict& v) {
   if (const auto& r = v.response_spectrum) {
     metrics["response_spectrum"] = {{"freq_hz", r->freq_hz},     {"required", r->required},
                                     {"achieved", r->achieved},   {"ratio_min", r->ratio_min},
@@ -65,8 +91,6 @@ void add_outcome(json& metrics, const jobs::RunMetrics& m, const jobs::Verdict& 
   } else if (v.psd_error) {
     metrics["psd"] = {{"passed", false}, {"error", *v.psd_error}};
   }
-  metrics["record"] = to_json(m.record);
-  metrics["stop"] = m.stop ? to_json(*m.stop) : json(nullptr);
   metrics["acceptance"] = to_json(v);
   metrics["acceptance_passed"] = v.passed ? json(*v.passed) : json(nullptr);
 }

@@ -2,6 +2,7 @@
 
 #include "engine/io/simulated_plant.hpp"
 #include "engine/io/udp_plant.hpp"
+#include "engine/jobs/job_builder.hpp"
 
 namespace shakelab::server {
 
@@ -26,6 +27,12 @@ rt::LoopConfig loop_config(const Config& config) {
   rt::LoopConfig lc;
   lc.pacing = config.server.pace == "realtime" ? rt::Pacing::kRealtime : rt::Pacing::kFast;
   lc.telemetry_capacity = 1u << 15;  // 3.3 s at 10 kHz
+  // The idle hold is the stop's valve law: it needs this table's valve limit and plant model,
+  // the data sheet's figures a job without an identification uses too, not the defaults.
+  const auto known = jobs::KnownPlant::from(config.plant);
+  lc.idle.model = known.stop_model();
+  lc.idle.valve_limit_v = known.valve_limit_v;
+  lc.idle.velocity_crossover_hz = config.controller.velocity_crossover_hz;
   return lc;
 }
 

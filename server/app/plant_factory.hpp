@@ -30,7 +30,9 @@ struct PlantParts {
 /// saying why) when the unit refuses or does not answer.
 [[nodiscard]] PlantParts make_plant(const Config& config);
 
-/// The loop settings of the service: the configured pacing and a telemetry ring of 3.3 s.
+/// The loop settings of the service: the configured pacing, a telemetry ring of 3.3 s, and the
+/// idle hold's valve limit, stop model (jobs::KnownPlant of config "plant") and velocity
+/// crossover (config "controller").
 [[nodiscard]] rt::LoopConfig loop_config(const Config& config);
 
 }  // namespace shakelab::server

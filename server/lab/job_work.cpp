@@ -31,27 +31,6 @@ std::optional<Fault> fault_of(rt::JobStatus status, const rt::AbortInfo& abort,
 
 namespace {
 
-api::RunMetricsView to_view(const jobs::RunMetrics& m) {
-  api::RunMetricsView v;
-  v.accel_error_rms_m_s2 = m.accel_error_rms_m_s2;
-  v.accel_error_peak_m_s2 = m.accel_error_peak_m_s2;
-  v.accel_error_rms_rel = m.accel_error_rms_rel;
-  v.accel_error_rms_true_m_s2 = m.accel_error_rms_true_m_s2;
-  v.peak_displacement_m = m.peak_displacement_m;
-  v.peak_velocity_m_s = m.peak_velocity_m_s;
-  v.peak_accel_m_s2 = m.peak_accel_m_s2;
-  v.reference_peak_accel_m_s2 = m.reference_peak_accel_m_s2;
-  v.duration_s = m.duration_s;
-  for (const auto& b : m.bands) v.band_rms_error.push_back({b.lo_hz, b.hi_hz, b.rms_m_s2});
-  v.accel_error_rms_given_m_s2 = m.accel_error_rms_given_m_s2;
-  v.accel_error_rms_given_true_m_s2 = m.accel_error_rms_given_true_m_s2;
-  v.accel_error_rms_conditioned_m_s2 = m.accel_error_rms_conditioned_m_s2;
-  v.reference_difference_rms_m_s2 = m.reference_difference_rms_m_s2;
-  v.reference_as_given = m.reference_as_given;
-  v.reference_reason = m.reference_reason;
-  return v;  // the verdict is api::add_outcome's
-}
-
 // Every stop is logged with its cause and what the specimen felt (issue 12).
 void log_stop(const char* kind, std::int64_t id, const rt::Job& job, const jobs::RunMetrics& m,
               bool interrupted) {
@@ -78,11 +57,11 @@ bool interrupted_by_shutdown(const rt::Job& done, const JobControl& control) {
 
 json judged_metrics(const char* kind, std::int64_t id, const api::SpecDocument& spec,
                     const rt::Job& done, const jobs::RunMetrics& m, double dt_s, bool interrupted) {
-  json metrics = api::to_json(to_view(m));
+  json metrics = api::to_json(m);
   const auto verdict =
       jobs::run_verdict(done, m, api::criteria_of(spec), dt_s,
                         interrupted ? jobs::EndCause::kShutdown : jobs::EndCause::kLoop);
-  api::add_outcome(metrics, m, verdict);
+  api::add_outcome(metrics, verdict);
   if (done.status == rt::JobStatus::kAborted) log_stop(kind, id, done, m, interrupted);
   return metrics;
 }

@@ -44,35 +44,42 @@ api::IdentificationView ident_view(const storage::IdentificationRecord& rec,
   return v;
 }
 
+template <class T>
+json opt(const std::optional<T>& v) {
+  return v ? json(*v) : json(nullptr);
+}
+
+// A run's JSON straight from its archive record (its metrics are stored as the JSON
+// api::to_json(jobs::RunMetrics) wrote).
 json run_json(const storage::RunRecord& rec) {
-  api::RunView v;
-  v.id = rec.id;
-  v.status = std::string(storage::to_string(rec.status));
-  v.spec_id = rec.spec_id;
-  v.identification_id = rec.identification_id;
-  v.level_db = rec.level_db;
-  v.created_at = rec.created_at;
-  v.started_at = rec.started_at;
-  v.finished_at = rec.finished_at;
-  v.created_by = rec.created_by;
-  v.request = json::parse(rec.request);
-  v.abort_reason = rec.abort_reason;
-  v.abort_detail = rec.abort_detail;
-  v.abort_time_s = rec.abort_time_s;
-  v.error = rec.error;
+  const std::string status(storage::to_string(rec.status));
   const bool finished =
       rec.status != storage::RunStatus::kQueued && rec.status != storage::RunStatus::kRunning;
-  v.progress = finished ? 1.0 : 0.0;
-  json j = api::to_json(v);
-  j["parent_run_id"] = v.request.value("parent_run_id", json());  // a pre-run's full-level run
-  if (rec.metrics) j["metrics"] = json::parse(*rec.metrics);
+  json request = json::parse(rec.request);
+  json j = {{"id", rec.id},
+            {"status", status},
+            {"spec_id", rec.spec_id},
+            {"identification_id", opt(rec.identification_id)},
+            {"level_db", rec.level_db},
+            {"created_at", rec.created_at},
+            {"started_at", opt(rec.started_at)},
+            {"finished_at", opt(rec.finished_at)},
+            {"created_by", rec.created_by},
+            {"parent_run_id", request.value("parent_run_id", json())},  // a pre-run's parent
+            {"request", std::move(request)},
+            {"progress", finished ? 1.0 : 0.0},
+            {"metrics", rec.metrics ? json::parse(*rec.metrics) : json(nullptr)},
+            {"abort_reason", opt(rec.abort_reason)},
+            {"abort_detail", opt(rec.abort_detail)},
+            {"abort_time_s", opt(rec.abort_time_s)},
+            {"error", opt(rec.error)},
+            {"table_name", rec.table_name},
+            {"signals_deleted_at", opt(rec.signals_deleted_at)}};
   // A run that did not complete never passes, whatever an older record says (issue 12).
   if (finished && rec.status != storage::RunStatus::kCompleted && j["metrics"].is_object())
-    api::never_passes(j["metrics"], v.status + (rec.abort_detail ? ": " + *rec.abort_detail
-                                                : rec.error      ? ": " + *rec.error
-                                                                 : ""));
-  j["table_name"] = rec.table_name;
-  j["signals_deleted_at"] = rec.signals_deleted_at ? json(*rec.signals_deleted_at) : json();
+    api::never_passes(j["metrics"], status + (rec.abort_detail ? ": " + *rec.abort_detail
+                                              : rec.error      ? ": " + *rec.error
+                                                               : ""));
   return j;
 }
 
@@ -105,23 +112,9 @@ json Views::table() const {
   if (st.job) t.current_job = api::CurrentJobView{job_ref(*st.job), st.progress, st.elapsed_s};
   t.approved_identification_id = s_.archive.identifications().approved_id();
   if (st.fault) t.fault = api::FaultView{st.fault->reason, st.fault->detail, st.fault->at};
-  const auto s = s_.loop.stats().snapshot();
-  api::LoopFiguresView lf;
-  lf.cycles = s.cycles;
-  lf.compute_us_p50 = s.compute.p50_s * 1e6;
-  lf.compute_us_p99 = s.compute.p99_s * 1e6;
-  lf.compute_us_p999 = s.compute.p999_s * 1e6;
-  lf.compute_us_max = s.compute.max_s * 1e6;
-  lf.lateness_us_p50 = s.lateness.p50_s * 1e6;
-  lf.lateness_us_p99 = s.lateness.p99_s * 1e6;
-  lf.lateness_us_p999 = s.lateness.p999_s * 1e6;
-  lf.lateness_us_max = s.lateness.max_s * 1e6;
-  lf.overruns = s.overruns;
-  lf.longest_overrun_burst = s.longest_overrun_burst;
-  t.loop = lf;
+  t.loop = s_.loop.stats().snapshot();
   json j = api::to_json(t);
   j["table_name"] = s_.archive.table_name();
-  j["loop"]["paced_cycles"] = s.paced_cycles;
   j["loop"]["telemetry_dropped"] = s_.loop.telemetry_dropped();
   if (s_.link != nullptr) j["loop"]["io"] = link_json(s_.link->link_figures());
   return j;

@@ -98,7 +98,8 @@ void Hub::emit_frame() {
           if ((frame_first_index_ + i) % factor != 0) continue;
           const Sample& s = pending_[i];
           t.push_back(s.t_s);
-          const double vals[kSignalCount] = {s.aref, s.a, s.err, s.x, s.dp, s.ysp, s.u};
+          const double vals[kSignalCount] = {s.aref_m_s2, s.a_m_s2, s.err_m_s2, s.x_m,
+                                             s.dp_n_s,    s.ysp_m,  s.u_v};
           for (int k = 0; k < kSignalCount; ++k) cols[k].push_back(vals[k]);
         }
         f["t0_s"] = t.empty() ? pending_.front().t_s : t.front();
@@ -106,7 +107,7 @@ void Hub::emit_frame() {
         auto& samples = f["samples"];
         samples = nlohmann::json::object();
         for (int k = 0; k < kSignalCount; ++k) samples[kSignalNames[k]] = std::move(cols[k]);
-        f["rms_error_m_s2"] = pending_.back().rms_error_m_s2;
+        f["rms_error_m_s2"] = pending_.back().rms_err_m_s2;
         text = std::make_shared<const std::string>(f.dump());
       }
       c->offer_frame(text);

@@ -17,9 +17,7 @@ Pump::Pump(rt::Loop& loop, Hub& hub, CurrentJob current_job, StateChanged state_
       current_job_(std::move(current_job)),
       state_changed_(std::move(state_changed)),
       trip_detail_(std::move(trip_detail)),
-      buf_(4096) {
-  out_.reserve(buf_.size());
-}
+      buf_(4096) {}
 
 Pump::~Pump() { stop(); }
 
@@ -54,7 +52,6 @@ void Pump::main() {
 
 bool Pump::drain_samples() {
   auto& buf = buf_;
-  auto& out = out_;
   bool any = false;
   for (;;) {
     const std::size_t n = loop_.telemetry().pop_bulk(buf.data(), buf.size());
@@ -66,13 +63,9 @@ bool Pump::drain_samples() {
     while (i < n) {
       // Frames never mix jobs: cut at every change of job id.
       const auto id = buf[i].job_id;
-      out.clear();
-      for (; i < n && buf[i].job_id == id; ++i) {
-        const auto& s = buf[i];
-        out.push_back({s.t_s, s.aref_m_s2, s.a_m_s2, s.err_m_s2, s.x_m, s.dp_n_s, s.ysp_m, s.u_v,
-                       s.rms_err_m_s2});
-      }
-      hub_.push(out.data(), out.size(), kind, static_cast<long long>(id));
+      const std::size_t first = i;
+      while (i < n && buf[i].job_id == id) ++i;
+      hub_.push(buf.data() + first, i - first, kind, static_cast<long long>(id));
     }
   }
 }
@@ -88,26 +81,23 @@ bool Pump::drain_events() {
     if (ev.job_id)
       v.job =
           api::JobRef{job ? job->kind : rt::JobKind::kRun, static_cast<std::int64_t>(ev.job_id)};
+    // The event's name is the loop's own (rt::to_string); the others never reach a viewer.
     switch (ev.type) {
-      case rt::LoopEventType::kJobStarted:
-        v.event = "job_started";
-        break;
       case rt::LoopEventType::kJobFinished:
         hub_.flush();
-        v.event = "job_finished";
         v.detail = rt::to_string(ev.status);
         break;
       case rt::LoopEventType::kInterlockTrip:
-        v.event = "interlock_trip";
         v.reason = rt::to_string(ev.reason);
         v.detail = trip_detail_(rt::Trip{ev.reason, ev.value, ev.limit, ev.channel});
         break;
+      case rt::LoopEventType::kJobStarted:
       case rt::LoopEventType::kFaultCleared:
-        v.event = "fault_cleared";
         break;
       default:
         continue;
     }
+    v.event = rt::to_string(ev.type);
     hub_.broadcast(api::telemetry_event(v).dump());
   }
   return any;

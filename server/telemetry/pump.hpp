@@ -49,7 +49,6 @@ class Pump {
   StateChanged state_changed_;
   TripDetail trip_detail_;
   std::vector<rt::TelemetrySample> buf_;
-  std::vector<Sample> out_;
   std::atomic<bool> stop_{false};
   std::atomic<bool> state_asked_{false};
   std::thread thread_;

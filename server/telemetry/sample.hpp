@@ -1,15 +1,11 @@
 #pragma once
-/// @file One loop sample as the telemetry hub receives it (copied out of the loop's ring by
-/// the lab's pump thread).
-#include <cstdint>
+/// @file One loop sample as the telemetry hub receives it: the loop's own rt::TelemetrySample,
+/// handed on by the pump thread straight from the loop's ring (no copy into a second struct).
+#include "engine/rt/telemetry.hpp"
 
 namespace shakelab::server::telemetry {
 
-struct Sample {
-  double t_s;
-  double aref, a, err, x, dp, ysp, u;
-  double rms_error_m_s2;  ///< running RMS acceleration error of the job so far
-};
+using Sample = rt::TelemetrySample;
 
 /// The signals every frame carries, in frame order.
 inline constexpr const char* kSignalNames[] = {"aref", "a", "err", "x", "dp", "ysp", "u"};

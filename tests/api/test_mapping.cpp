@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "api/mapping.hpp"
+#include "api/run_outcome.hpp"
 #include "api_test_util.hpp"
 
 namespace shakelab::api {
@@ -91,20 +92,28 @@ TEST(Frf, ReImArraysDecimated) {
   EXPECT_THROW((void)frf_to_json(f, {}, 0), std::invalid_argument);
 }
 
-TEST(Views, RunAndIdentificationCarryContractNames) {
-  RunView r;
-  r.id = 4;
-  r.status = "completed";
-  r.spec_id = 2;
-  r.metrics = RunMetricsView{};
-  r.metrics->accel_error_rms_m_s2 = 0.123;
-  r.metrics->band_rms_error = {{1, 10, 0.05}};
-  const auto j = to_json(r);
-  EXPECT_EQ(j.at("metrics").at("accel_error_rms_m_s2"), 0.123);
-  EXPECT_EQ(j.at("metrics").at("band_rms_error_m_s2")[0].at("band_hz"), json({1.0, 10.0}));
-  EXPECT_TRUE(j.at("identification_id").is_null());
-  EXPECT_TRUE(j.at("metrics").at("acceptance_passed").is_null());
-  EXPECT_TRUE(j.at("abort_reason").is_null());
+// The engine's figures serialised directly, under the contract's names (no view struct).
+TEST(Views, RunMetricsAndIdentificationCarryContractNames) {
+  jobs::RunMetrics m;
+  m.accel_error_rms_m_s2 = 0.123;
+  m.bands = {{1, 10, 0.05}};
+  m.record.peak_accel_m_s2 = std::nan("");  // a lost accelerometer: not known, null
+  m.reference_reason = "faded in";
+  auto j = to_json(m);
+  EXPECT_EQ(j.at("accel_error_rms_m_s2"), 0.123);
+  EXPECT_EQ(j.at("band_rms_error_m_s2")[0].at("band_hz"), json({1.0, 10.0}));
+  EXPECT_EQ(j.at("band_rms_error_m_s2")[0].at("rms_m_s2"), 0.05);
+  EXPECT_TRUE(j.at("accel_error_rms_true_m_s2").is_null());  // hardware: no truth
+  EXPECT_TRUE(j.at("acceptance_passed").is_null());          // until the verdict is added
+  EXPECT_TRUE(j.at("record").at("peak_accel_m_s2").is_null());
+  EXPECT_TRUE(j.at("stop").is_null());  // completed
+  EXPECT_EQ(j.at("reference_reason"), "faded in");
+  jobs::Verdict v;
+  v.passed = false;
+  v.reasons = {"rms too high"};
+  add_outcome(j, v);
+  EXPECT_EQ(j.at("acceptance_passed"), false);
+  EXPECT_EQ(j.at("acceptance").at("reasons"), json({"rms too high"}));
 
   IdentificationView v;
   v.id = 1;
@@ -129,12 +138,15 @@ TEST(Views, TableAndSpec) {
   EXPECT_TRUE(to_json(t).at("current_job").is_null());
   t.state = "running";
   t.current_job = CurrentJobView{{rt::JobKind::kRun, 3}, 0.5, 10.0};
-  t.loop = LoopFiguresView{};
+  t.loop = rt::LoopStatsSnapshot{};
   t.loop->overruns = 2;
+  t.loop->compute.p99_s = 12.5e-6;
   const auto j = to_json(t);
   EXPECT_EQ(j.at("current_job").at("type"), "run");
   EXPECT_EQ(j.at("current_job").at("progress"), 0.5);
   EXPECT_EQ(j.at("loop").at("overruns"), 2);
+  EXPECT_DOUBLE_EQ(j.at("loop").at("compute_us").at("p99").get<double>(), 12.5);  // us
+  EXPECT_EQ(j.at("loop").at("paced_cycles"), 0);
   SpecView s;
   s.id = 5;
   s.spec = {{"reference", {{"kind", "record"}, {"accel_m_s2", {1, 2, 3}}}}};
@@ -144,17 +156,7 @@ TEST(Views, TableAndSpec) {
 }
 
 TEST(Telemetry, MessagesAndClientRate) {
-  TelemetryFrameView f;
-  f.seq = 9;
-  f.job = JobRef{rt::JobKind::kRun, 2};
-  f.dropped = 3;
-  f.samples = {{"a", {1.0, 2.0}}};
-  f.state = "running";
-  const auto j = telemetry_frame(f);
-  EXPECT_EQ(j.at("type"), "frame");
-  EXPECT_EQ(j.at("dropped"), 3);
-  EXPECT_EQ(j.at("job").at("id"), 2);
-  EXPECT_EQ(j.at("samples").at("a"), json({1.0, 2.0}));
+  EXPECT_EQ(to_json(JobRef{rt::JobKind::kIdentification, 2}).at("type"), "identification");
   EXPECT_EQ(telemetry_hello(1000, 25).at("type"), "hello");
   EXPECT_TRUE(telemetry_state("idle", std::nullopt).at("job").is_null());
   TelemetryEventView e{"interlock_trip", JobRef{rt::JobKind::kRun, 2}, "stroke", "x = 0.141 m",

@@ -42,8 +42,8 @@ class FakeClient : public Client {
 /// values say exactly which loop samples it kept.
 inline Sample indexed_sample(std::size_t i, double dt_s) {
   const double v = static_cast<double>(i);
-  // t, aref, a, err, x, dp, ysp, u, rms
-  return Sample{v * dt_s, v, v + 0.5, -v, 2 * v, 3 * v, 4 * v, 5 * v, v / 1000.0};
+  // job id (the hub is told it apart), t, aref, a, err, x, dp, ysp, u, rms
+  return Sample{0, v * dt_s, v, v + 0.5, -v, 2 * v, 3 * v, 4 * v, 5 * v, v / 1000.0};
 }
 
 }  // namespace shakelab::server::telemetry::testing
