@@ -8,6 +8,7 @@
 #include "api/problem.hpp"
 #include "api/query.hpp"
 #include "server/export/archive_export.hpp"
+#include "server/metrics/prometheus.hpp"
 #include "storage/archive_url.hpp"
 #include "storage/errors.hpp"
 
@@ -135,19 +136,15 @@ void register_archive_routes(server::http::Router& r, storage::Archive& archive)
 
 std::string archive_metrics_text(storage::Archive& archive) {
   const auto s = archive.stats();
-  std::ostringstream o;
-  o << "# HELP shakelab_archive_size_bytes Bytes the archive's tables occupy (all tables).\n"
-    << "# TYPE shakelab_archive_size_bytes gauge\n"
-    << "shakelab_archive_size_bytes " << s.database_bytes << "\n"
-    << "# TYPE shakelab_archive_runs gauge\n"
-    << "shakelab_archive_runs " << s.runs << "\n"
-    << "# HELP shakelab_archive_signal_raw_bytes Stored signals as raw float64.\n"
-    << "# TYPE shakelab_archive_signal_raw_bytes gauge\n"
-    << "shakelab_archive_signal_raw_bytes " << s.signal_raw_bytes << "\n"
-    << "# HELP shakelab_archive_signal_stored_bytes Stored signals after compression.\n"
-    << "# TYPE shakelab_archive_signal_stored_bytes gauge\n"
-    << "shakelab_archive_signal_stored_bytes " << s.signal_stored_bytes << "\n";
-  return o.str();
+  server::metrics::PrometheusText p;
+  p.gauge("shakelab_archive_size_bytes", s.database_bytes,
+          "Bytes the archive's tables occupy (all tables).");
+  p.gauge("shakelab_archive_runs", s.runs);
+  p.gauge("shakelab_archive_signal_raw_bytes", s.signal_raw_bytes,
+          "Stored signals as raw float64.");
+  p.gauge("shakelab_archive_signal_stored_bytes", s.signal_stored_bytes,
+          "Stored signals after compression.");
+  return p.str();
 }
 
 }  // namespace shakelab::exporting

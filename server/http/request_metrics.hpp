@@ -8,6 +8,8 @@
 #include <string_view>
 #include <utility>
 
+#include "server/metrics/prometheus.hpp"
+
 namespace shakelab::server::http {
 
 class RequestMetrics {
@@ -24,17 +26,19 @@ class RequestMetrics {
     ++counts_[{(known ? method : std::string("other")) + " " + route, status}];
   }
   std::string text() const {
-    std::string o =
-        "# HELP shakelab_http_requests_total HTTP requests by route and status.\n"
-        "# TYPE shakelab_http_requests_total counter\n";
+    metrics::PrometheusText p;
+    p.family("shakelab_http_requests_total", "counter", "HTTP requests by route and status.");
     std::lock_guard lk(mu_);
     for (const auto& [k, v] : counts_) {
-      const auto sp = k.first.find(' ');
-      o += "shakelab_http_requests_total{method=\"" + k.first.substr(0, sp) + "\",route=\"" +
-           k.first.substr(sp + 1) + "\",status=\"" + std::to_string(k.second) + "\"} " +
-           std::to_string(v) + "\n";
+      const std::string_view key = k.first;
+      const auto sp = key.find(' ');
+      p.sample("shakelab_http_requests_total",
+               {{"method", key.substr(0, sp)},
+                {"route", key.substr(sp + 1)},
+                {"status", std::to_string(k.second)}},
+               v);
     }
-    return o;
+    return p.str();
   }
 
  private:

@@ -36,11 +36,9 @@ nlohmann::json link_json(const io::LinkFigures& l) {
             {"count", l.rtt.count}}}};
 }
 
-void write_link_metrics(std::ostream& o, const io::LinkFigures& l) {
+void write_link_metrics(metrics::PrometheusText& p, const io::LinkFigures& l) {
   auto counter = [&](const char* name, const char* help, std::uint64_t v) {
-    o << "# HELP shakelab_io_" << name << "_total " << help << "\n"
-      << "# TYPE shakelab_io_" << name << "_total counter\n"
-      << "shakelab_io_" << name << "_total " << v << "\n";
+    p.counter(std::string("shakelab_io_") + name + "_total", v, help);
   };
   counter("cycles", "Commands sent to the I/O unit (one per cycle).", l.cycles);
   counter("fresh", "Cycles whose reading came back before the deadline.", l.fresh);
@@ -53,16 +51,9 @@ void write_link_metrics(std::ostream& o, const io::LinkFigures& l) {
   counter("retransmits", "Lockstep commands sent again.", l.retransmits);
   counter("handshakes", "Sessions opened with the unit.", l.handshakes);
   counter("faults", "Times the link went into fault.", l.faults);
-  o << "# TYPE shakelab_io_longest_missed_burst gauge\n"
-    << "shakelab_io_longest_missed_burst " << l.longest_missed_burst << "\n"
-    << "# TYPE shakelab_io_connected gauge\n"
-    << "shakelab_io_connected " << (l.connected ? 1 : 0) << "\n"
-    << "# TYPE shakelab_io_round_trip_seconds summary\n"
-    << "shakelab_io_round_trip_seconds{quantile=\"0.5\"} " << l.rtt.p50_s << "\n"
-    << "shakelab_io_round_trip_seconds{quantile=\"0.99\"} " << l.rtt.p99_s << "\n"
-    << "shakelab_io_round_trip_seconds{quantile=\"0.999\"} " << l.rtt.p999_s << "\n"
-    << "shakelab_io_round_trip_seconds{quantile=\"1\"} " << l.rtt.max_s << "\n"
-    << "shakelab_io_round_trip_seconds_count " << l.rtt.count << "\n";
+  p.gauge("shakelab_io_longest_missed_burst", l.longest_missed_burst);
+  p.gauge("shakelab_io_connected", l.connected ? 1 : 0);
+  p.summary("shakelab_io_round_trip_seconds", l.rtt);
 }
 
 const char* describe(io::LinkFault f) {

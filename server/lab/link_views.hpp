@@ -7,6 +7,7 @@
 
 #include "engine/io/link_figures.hpp"
 #include "engine/rt/interlocks.hpp"
+#include "server/metrics/prometheus.hpp"
 
 namespace shakelab::server::lab {
 
@@ -16,7 +17,7 @@ namespace shakelab::server::lab {
 ///  "rtt_us": {"p50", "p99", "p999", "max", "count"}}
 [[nodiscard]] nlohmann::json link_json(const io::LinkFigures& l);
 /// Prometheus lines (counters, gauges and the round-trip summary in seconds).
-void write_link_metrics(std::ostream& o, const io::LinkFigures& l);
+void write_link_metrics(metrics::PrometheusText& p, const io::LinkFigures& l);
 /// "missed", "unit_state", ... as an operator reads it.
 [[nodiscard]] const char* describe(io::LinkFault f);
 /// api::trip_detail, and for an io trip with a link what the link saw (why it tripped, its

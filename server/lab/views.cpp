@@ -2,11 +2,10 @@
 
 #include "api/run_outcome.hpp"
 
-#include <sstream>
-
 #include "api/problem.hpp"
 #include "server/lab/codec.hpp"
 #include "server/lab/link_views.hpp"
+#include "server/metrics/prometheus.hpp"
 
 namespace shakelab::server::lab {
 using nlohmann::json;
@@ -203,40 +202,28 @@ api::SignalSet Views::run_signals(std::int64_t id, const std::vector<std::string
 }
 
 std::string Views::metrics_text() const {
-  std::ostringstream o;
+  metrics::PrometheusText p;
   const auto s = s_.loop.stats().snapshot();
-  o << "# HELP shakelab_loop_cycles_total Cycles executed by the real-time loop.\n"
-    << "# TYPE shakelab_loop_cycles_total counter\n"
-    << "shakelab_loop_cycles_total " << s.cycles << "\n"
-    << "# TYPE shakelab_loop_overruns_total counter\n"
-    << "shakelab_loop_overruns_total " << s.overruns << "\n"
-    << "# TYPE shakelab_loop_longest_overrun_burst gauge\n"
-    << "shakelab_loop_longest_overrun_burst " << s.longest_overrun_burst << "\n"
-    << "# TYPE shakelab_loop_telemetry_dropped_total counter\n"
-    << "shakelab_loop_telemetry_dropped_total " << s_.loop.telemetry_dropped() << "\n";
-  auto q = [&](const char* name, const rt::LatencySummary& l) {
-    o << "# TYPE " << name << " summary\n";
-    o << name << "{quantile=\"0.5\"} " << l.p50_s << "\n";
-    o << name << "{quantile=\"0.99\"} " << l.p99_s << "\n";
-    o << name << "{quantile=\"0.999\"} " << l.p999_s << "\n";
-    o << name << "{quantile=\"1\"} " << l.max_s << "\n";
-    o << name << "_count " << l.count << "\n";
-  };
-  q("shakelab_loop_compute_seconds", s.compute);
-  q("shakelab_loop_lateness_seconds", s.lateness);
-  if (s_.link != nullptr) write_link_metrics(o, s_.link->link_figures());
-  o << "# TYPE shakelab_table_state gauge\n";
+  p.counter("shakelab_loop_cycles_total", s.cycles, "Cycles executed by the real-time loop.");
+  p.counter("shakelab_loop_overruns_total", s.overruns);
+  p.gauge("shakelab_loop_longest_overrun_burst", s.longest_overrun_burst);
+  p.counter("shakelab_loop_telemetry_dropped_total", s_.loop.telemetry_dropped());
+  p.summary("shakelab_loop_compute_seconds", s.compute);
+  p.summary("shakelab_loop_lateness_seconds", s.lateness);
+  if (s_.link != nullptr) write_link_metrics(p, s_.link->link_figures());
+  p.family("shakelab_table_state", "gauge");
   const auto st = s_.scheduler.state();
   for (auto n :
        {TableState::kIdle, TableState::kIdentifying, TableState::kRunning, TableState::kFault})
-    o << "shakelab_table_state{state=\"" << to_string(n) << "\"} " << (st == n ? 1 : 0) << "\n";
-  o << "# TYPE shakelab_jobs_total counter\n";
+    p.sample("shakelab_table_state", {{"state", to_string(n)}}, st == n ? 1 : 0);
+  p.family("shakelab_jobs_total", "counter");
   for (const auto& [k, v] : s_.scheduler.job_counts()) {
-    const auto bar = k.find('|');
-    o << "shakelab_jobs_total{type=\"" << k.substr(0, bar) << "\",state=\"" << k.substr(bar + 1)
-      << "\"} " << v << "\n";
+    const std::string_view key = k;
+    const auto bar = key.find('|');
+    p.sample("shakelab_jobs_total", {{"type", key.substr(0, bar)}, {"state", key.substr(bar + 1)}},
+             v);
   }
-  return o.str();
+  return p.str();
 }
 
 }  // namespace shakelab::server::lab
