@@ -49,7 +49,33 @@ def _validator(schema):
 
 
 _PROBLEM = _validator({"$ref": "#/components/schemas/Problem"})
+_TELEMETRY = _validator({"$ref": "#/components/schemas/TelemetryMessage"})
 _cache = {}
+
+
+def check_telemetry_message(msg):
+    """Raises ContractViolation unless `msg` (text or parsed JSON) is a TelemetryMessage of the
+    document: a server -> client message of the telemetry WebSocket (hello, state, event or
+    frame). Returns the parsed message."""
+    if isinstance(msg, (str, bytes)):
+        try:
+            msg = json.loads(msg)
+        except ValueError as e:
+            raise ContractViolation(f"telemetry message: not JSON ({e})") from None
+    kind = msg.get("type") if isinstance(msg, dict) else None
+    # The branch the message's own type names, so that a violation says what is wrong in it
+    # rather than that none of the four matched.
+    name = {"hello": "TelemetryHello", "state": "TelemetryState", "event": "TelemetryEvent",
+            "frame": "TelemetryFrame"}.get(kind)
+    validator = _TELEMETRY if name is None else _cache.setdefault(
+        ("ws", name), _validator({"$ref": f"#/components/schemas/{name}"}))
+    errors = sorted(validator.iter_errors(msg), key=lambda e: list(e.absolute_path))
+    if errors:
+        said = ["at /" + "/".join(str(p) for p in e.absolute_path) + ": " + e.message[:200]
+                for e in errors[:5]]
+        raise ContractViolation(f"telemetry {kind!r} message: {len(errors)} violation(s), "
+                                + "; ".join(said))
+    return msg
 
 
 def operation(method, path):
@@ -81,7 +107,7 @@ def _check_body(validator, resp, where):
 def check(method, path, resp):
     """Raises ContractViolation when `resp` is not what the document says `method path` answers."""
     if resp.status_code == 101:
-        return  # the telemetry WebSocket's upgrade; its frames are JSON messages outside OpenAPI
+        return  # the telemetry WebSocket's upgrade; its messages: check_telemetry_message()
     ctype = resp.headers.get("Content-Type", "").split(";")[0].strip().lower()
     templ, op = operation(method, path)
     where = f"{method} {path} -> {resp.status_code}"

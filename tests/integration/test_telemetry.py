@@ -1,11 +1,12 @@
 """The telemetry WebSocket at /api/v1/telemetry: auth, origin check, hello, frames of a run."""
 
 import asyncio
-import json
 import time
 
 import pytest
 import websockets
+
+import contract
 
 from conftest import random_spec
 
@@ -46,7 +47,7 @@ def _first_messages(lab, count, timeout_s=3.0):
                                                      f"Bearer {lab.token('viewer')}"}) as ws:
             try:
                 while len(got) < count:
-                    got.append(json.loads(await asyncio.wait_for(ws.recv(), timeout_s)))
+                    got.append(contract.check_telemetry_message(await asyncio.wait_for(ws.recv(), timeout_s)))
             except asyncio.TimeoutError:
                 pass
         return got
@@ -77,12 +78,12 @@ def test_frames_during_a_realtime_run(make_server):
     async def go():
         async with websockets.connect(ws_url(s, f"?token={s.token('viewer')}&rate_hz=1000"),
                                       open_timeout=10) as ws:
-            assert json.loads(await ws.recv())["type"] == "hello"
+            assert contract.check_telemetry_message(await ws.recv())["type"] == "hello"
             run = s.run(spec["id"], wait=False, pace="realtime")
             frames, events = [], []
             deadline = time.monotonic() + 20
             while time.monotonic() < deadline:
-                m = json.loads(await asyncio.wait_for(ws.recv(), 10))
+                m = contract.check_telemetry_message(await asyncio.wait_for(ws.recv(), 10))
                 if m["type"] == "frame":
                     frames.append(m)
                 elif m["type"] == "event":

@@ -9,9 +9,16 @@ import json
 import os
 import socket
 import struct
+import sys
 import time
+from pathlib import Path
 
 import websockets
+
+# Every message a telemetry test receives is checked against the OpenAPI document's
+# TelemetryMessage schema (tests/integration/contract.py), as every HTTP response is.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "integration"))
+import contract  # noqa: E402
 
 
 class Watcher:
@@ -40,7 +47,7 @@ class Watcher:
                 self.messages.append((time.monotonic(), text))
 
     def parsed(self) -> list[tuple[float, dict]]:
-        return [(t, json.loads(m)) for t, m in self.messages]
+        return [(t, contract.check_telemetry_message(m)) for t, m in self.messages]
 
     def job_frames(self, job_type: str, job_id: int) -> list[tuple[float, dict]]:
         return [(t, m) for t, m in self.parsed()
@@ -117,7 +124,7 @@ class StalledClient:
             else:
                 continue
             if b0 & 0x80:
-                out.append(json.loads(msg))
+                out.append(contract.check_telemetry_message(msg))
         return out
 
     def close(self):
