@@ -108,10 +108,10 @@ TEST(Views, RunMetricsAndIdentificationCarryContractNames) {
   EXPECT_TRUE(j.at("record").at("peak_accel_m_s2").is_null());
   EXPECT_TRUE(j.at("stop").is_null());  // completed
   EXPECT_EQ(j.at("reference_reason"), "faded in");
-  jobs::Verdict v;
-  v.passed = false;
-  v.reasons = {"rms too high"};
-  add_outcome(j, v);
+  jobs::Verdict verdict;
+  verdict.passed = false;
+  verdict.reasons = {"rms too high"};
+  add_outcome(j, verdict);
   EXPECT_EQ(j.at("acceptance_passed"), false);
   EXPECT_EQ(j.at("acceptance").at("reasons"), json({"rms too high"}));
 
