@@ -55,8 +55,8 @@ _cache = {}
 
 def check_telemetry_message(msg):
     """Raises ContractViolation unless `msg` (text or parsed JSON) is a TelemetryMessage of the
-    document: a server -> client message of the telemetry WebSocket (hello, state, event or
-    frame). Returns the parsed message."""
+    document: a server -> client message of the telemetry WebSocket (hello, state, event,
+    frame, or the rate/error answer to a client's message). Returns the parsed message."""
     if isinstance(msg, (str, bytes)):
         try:
             msg = json.loads(msg)
@@ -64,9 +64,9 @@ def check_telemetry_message(msg):
             raise ContractViolation(f"telemetry message: not JSON ({e})") from None
     kind = msg.get("type") if isinstance(msg, dict) else None
     # The branch the message's own type names, so that a violation says what is wrong in it
-    # rather than that none of the four matched.
+    # rather than that none of the branches matched.
     name = {"hello": "TelemetryHello", "state": "TelemetryState", "event": "TelemetryEvent",
-            "frame": "TelemetryFrame"}.get(kind)
+            "frame": "TelemetryFrame", "rate": "TelemetryRate", "error": "TelemetryError"}.get(kind)
     validator = _TELEMETRY if name is None else _cache.setdefault(
         ("ws", name), _validator({"$ref": f"#/components/schemas/{name}"}))
     errors = sorted(validator.iter_errors(msg), key=lambda e: list(e.absolute_path))

@@ -10,6 +10,8 @@ import json
 import requests
 import websockets
 
+from ws_helpers import contract
+
 
 def exchange(server, messages: list, rate_hz: float = 100) -> list[dict]:
     """Sends each message (str or bytes) and collects the first rate/error answer to each."""
@@ -19,12 +21,12 @@ def exchange(server, messages: list, rate_hz: float = 100) -> list[dict]:
         async with websockets.connect(f"{server.ws_base}?rate_hz={rate_hz}",
                                       extra_headers=[("Authorization", f"Bearer {server.token}")],
                                       ping_interval=None) as ws:
-            hello = json.loads(await asyncio.wait_for(ws.recv(), 10))
+            hello = contract.check_telemetry_message(await asyncio.wait_for(ws.recv(), 10))
             assert hello["type"] == "hello"
             for m in messages:
                 await ws.send(m)
                 while True:
-                    a = json.loads(await asyncio.wait_for(ws.recv(), 10))
+                    a = contract.check_telemetry_message(await asyncio.wait_for(ws.recv(), 10))
                     if a["type"] in ("rate", "error"):
                         answers.append(a)
                         break
