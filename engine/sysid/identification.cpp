@@ -183,9 +183,14 @@ IdentificationResult identify_from_record(const IdentificationRecord& rec,
   q.band_lo_hz = settings.band_lo_hz;
   q.band_hi_hz = settings.band_hi_hz;
   q.noise_floor = measure_noise_floor(rec.rest, rec.dt_s, aw);
-  const NoiseSpectra noise = rec.rest.size() >= 64
-                                 ? rest_noise_spectra(rec.rest, rec.dt_s, aw, n, sfa.gxx.size())
-                                 : declared_noise_spectra(known.sensors, aw, n, sfa.gxx.size());
+  // Hv's noise ratio is read far above the band (5 x band_hi_hz, 500 Hz by default), where the
+  // table's motion under the valve's own noise has died out (see rest_noise_spectra).
+  const double ratio_from_hz = 5.0 * settings.band_hi_hz;
+  const NoiseSpectra noise =
+      rec.rest.size() >= 64
+          ? rest_noise_spectra(rec.rest, rec.dt_s, aw, n, sfa.gxx.size(),
+                               ratio_from_hz < 0.4 / rec.dt_s ? ratio_from_hz : 0.0)
+          : declared_noise_spectra(known.sensors, aw, n, sfa.gxx.size());
   const std::vector<double> coh = coherence(sfa);
   fill_bands(q, sfa, sua, noise, coh, n, settings.duty_cycle);
   Estimator est = settings.estimator;
@@ -200,7 +205,8 @@ IdentificationResult identify_from_record(const IdentificationRecord& rec,
   if (est == Estimator::kH2) {
     af = h2(sfa);
   } else if (est == Estimator::kHv) {
-    // kappa = Nyy/Nxx over the band from the noise floor; the sensor chain's (the same
+    // kappa = Nyy/Nxx of the sensors alone, from the rest record above 5 x band_hi_hz; if that
+    // band is not available, over the band from the noise floor; the sensor chain's (the same
     // electrical noise on every channel: g_acc^2 / (2 Aw^2 g_press^2)) when the noise was not
     // measured or reads as zero on either channel.
     double nyy = 0.0, nxx = 0.0;
@@ -214,9 +220,16 @@ IdentificationResult identify_from_record(const IdentificationRecord& rec,
     double kappa = (sc.accel_gain_m_s2_v * sc.accel_gain_m_s2_v) /
                    (2.0 * aw * aw * sc.pressure_gain_pa_v * sc.pressure_gain_pa_v);
     const bool from_floor = noise.measured && nxx > 0.0 && nyy > 0.0;
-    if (from_floor) kappa = nyy / nxx;
-    q.estimator_reason += "; Hv noise ratio Nyy/Nxx = " + fmt(kappa) + " (m/s^2)^2/N^2 from " +
-                          (from_floor ? "the noise floor" : "the sensor chain");
+    const char* source = "the sensor chain";
+    if (noise.sensor_ratio > 0.0) {
+      kappa = noise.sensor_ratio;
+      source = "the noise floor above 5 x band_hi_hz (the sensors alone)";
+    } else if (from_floor) {
+      kappa = nyy / nxx;
+      source = "the noise floor in band";
+    }
+    q.estimator_reason +=
+        "; Hv noise ratio Nyy/Nxx = " + fmt(kappa) + " (m/s^2)^2/N^2 from " + source;
     q.hv_kappa = kappa;
     af = hv(sfa, kappa);
   } else {

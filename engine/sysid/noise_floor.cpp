@@ -60,7 +60,7 @@ NoiseFloor measure_noise_floor(const IdentificationRecord::Rest& rest, double dt
 }
 
 NoiseSpectra rest_noise_spectra(const IdentificationRecord::Rest& rest, double dt_s, double area_m2,
-                                std::size_t block_len, std::size_t bins) {
+                                std::size_t block_len, std::size_t bins, double ratio_from_hz) {
   const std::size_t n = rest.size();
   if (n < 64 || !(dt_s > 0.0) || block_len < 2) {
     throw std::invalid_argument(
@@ -108,6 +108,16 @@ NoiseSpectra rest_noise_spectra(const IdentificationRecord::Rest& rest, double d
     const double t = std::clamp(s - static_cast<double>(j), 0.0, 1.0);
     out.force[k] = to_block * ((1.0 - t) * pf[j] + t * pf[j + 1]);
     out.accel[k] = to_block * ((1.0 - t) * pa[j] + t * pa[j + 1]);
+  }
+  if (ratio_from_hz > 0.0) {
+    double sa = 0.0, sf = 0.0;
+    for (std::size_t j = 1; j < pf.size(); ++j) {
+      const double f = static_cast<double>(j) * df_seg;
+      if (f < ratio_from_hz || f > 0.4 / dt_s) continue;
+      sa += pa[j];
+      sf += pf[j];
+    }
+    if (sa > 0.0 && sf > 0.0) out.sensor_ratio = sa / sf;
   }
   return out;
 }

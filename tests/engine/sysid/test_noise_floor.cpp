@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "engine/io/gaussian_rng.hpp"
@@ -71,6 +72,30 @@ TEST(NoiseFloor, RestSpectraOfWhiteNoiseMatchTheDeclaredChain) {
                std::invalid_argument);
 }
 
+TEST(NoiseFloor, SensorRatioIgnoresRealMotionBelowItsBand) {
+  // White sensor noise plus motion the force really makes (a 30 Hz line on both channels,
+  // related by a 1/1500 kg mass, far above the noise in band): the ratio read above 500 Hz is
+  // the sensors' own, the in-band one is not.
+  const double aw = 5.9e-3, dt = 1e-4, sa = 0.0275, sp = 11.2e3;
+  auto rest = white_rest(20000, sa, sp, 0.0);
+  for (std::size_t i = 0; i < rest.size(); ++i) {
+    const double f = 2000.0 * std::sin(2.0 * std::numbers::pi * 30.0 * static_cast<double>(i) * dt);
+    rest.p1_pa[i] += 0.5 * f / aw;
+    rest.p2_pa[i] -= 0.5 * f / aw;
+    rest.a_m_s2[i] += f / 1500.0;
+  }
+  const double white = sa * sa / (2.0 * aw * aw * sp * sp);
+  const auto n = rest_noise_spectra(rest, dt, aw, 40000, 5000, 500.0);
+  EXPECT_NEAR(n.sensor_ratio / white, 1.0, 0.05);
+  double in_a = 0, in_f = 0;
+  for (std::size_t k = 1; k < 4000; ++k) {
+    in_a += n.accel[k];
+    in_f += n.force[k];
+  }
+  EXPECT_GT(std::abs(in_a / in_f / white - 1.0), 0.3);  // what the in-band ratio would give
+  EXPECT_EQ(rest_noise_spectra(rest, dt, aw, 40000, 5000).sensor_ratio, 0.0);  // not asked
+}
+
 IdentificationSettings short_settings() {
   IdentificationSettings s;
   s.blocks = 4;
@@ -99,13 +124,15 @@ TEST(NoiseFloor, AutoChoosesHvWithNoiseAndSaysWhy) {
   EXPECT_NEAR(q.noise_floor.spool_rms_m / (s.spool_gain_m_v * s.noise_rms_v), 1.0, 0.05);
   EXPECT_GT(q.noise_floor.accel_rms_m_s2, 0.95 * s.accel_gain_m_s2_v * s.noise_rms_v);
   EXPECT_GT(q.noise_floor.p1_rms_pa, 0.95 * s.pressure_gain_pa_v * s.noise_rms_v);
-  // Hv's noise ratio is measured, and within a factor 2 of the sensor chain's (the real motion
-  // at rest raises the acceleration floor more than the force floor).
+  // Hv's noise ratio is measured above 500 Hz, where the table's real motion under the valve
+  // noise has died out: the sensors' own ratio (8.64e-8) to the 2 s record's statistics (about
+  // 1000 Welch bins x 7 segments: ~1 %). In band the same record reads 30 % high (1.13e-7 on
+  // seed 1), which biased Hv at 40-80 Hz.
   const double chain = (s.accel_gain_m_s2_v * s.accel_gain_m_s2_v) /
                        (2.0 * p.hydraulic.area_m2 * p.hydraulic.area_m2 * s.pressure_gain_pa_v *
                         s.pressure_gain_pa_v);
-  EXPECT_GT(q.hv_kappa, 0.5 * chain);
-  EXPECT_LT(q.hv_kappa, 2.0 * chain);
+  EXPECT_NEAR(q.hv_kappa / chain, 1.0, 0.06) << q.estimator_reason;
+  EXPECT_NE(q.estimator_reason.find("above 5 x band_hi_hz"), std::string::npos);
   // Bands cover the identification band; SNR falls towards low frequency, as the coherence.
   ASSERT_GE(q.bands.size(), 4u);
   EXPECT_EQ(q.bands.front().lo_hz, 0.5);
