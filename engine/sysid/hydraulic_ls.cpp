@@ -202,8 +202,13 @@ HydraulicEstimate identify_hydraulics(const IdentificationRecord& rec,
         const double ym = 0.5 * (y[i] + y[i + 1]);
         const double yhm = 0.5 * (yh[i] + yh[i + 1]);
         const double dy = (y[i + 1] - y[i]) / dt;
-        // Filtering smears the held command; unfiltered, u_i is exactly what acted over the step.
-        const double um = filter ? 0.5 * (u[i] + u[i + 1]) : u[i];
+        // u_i is what acted over the step [t_i, t_i+1], filtered or not. A command held over
+        // each step is the sample sequence delayed by dt/2 (the hold's phase): band-limited, its
+        // value at the step's middle t_i+1/2, where dy and ym sit, is the filtered u_i. The
+        // midpoint (u_i + u_i+1)/2 is that value half a step later, which biased C_sp by +0.7 %
+        // and tau by +1.4 % on the paper's noisy identification (+1.7 % and +2.2 % with the
+        // shaped drive, whose spool content is higher) and so the FL force gain in 1-10 Hz.
+        const double um = u[i];
         row1.add(Eigen::Vector3d(vm, dpm, fpm), am);  // Eq 23 row 1
         if (iv) {
           row2.add(Eigen::Vector2d(vm, yhm), Eigen::Vector2d(vm, ym), ddp);  // Eq 23 row 2

@@ -54,6 +54,27 @@ TEST(HydraulicLs, HeldCommandRegressorMattersForTheSpool) {
   EXPECT_GT(rel(h.spool_time_constant_s, p.hydraulic.spool_time_constant_s), 2e-3);
 }
 
+TEST(HydraulicLs, FilteredRegressionKeepsTheHeldCommandAligned) {
+  // The filter that a noisy record needs must not move the held command against the spool: on
+  // a noise-free record, filtered at 50 Hz, tau and C_sp stay within 0.1 %. Regressing on the
+  // midpoint (u_i + u_i+1)/2 of the filtered command (half a step late) gave 0.74 % and 1.23 %
+  // here, 1.68 % and 2.17 % with the shaped drive.
+  const plant::PlantParams p;
+  const auto& t = p.hydraulic;
+  for (const auto kind : {ExcitationKind::kFlat, ExcitationKind::kShaped}) {
+    io::SimulatedPlant plant(p);
+    auto s = short_settings(2);
+    s.excitation = kind;
+    const auto rec = record_identification(plant, s);
+    HydraulicLsOptions o;
+    o.lowpass_hz = 50.0;
+    const auto h = identify_hydraulics(rec, p, o);
+    EXPECT_LT(rel(h.spool_gain_m_v, t.spool_gain_m_v), 1e-3) << static_cast<int>(kind);
+    EXPECT_LT(rel(h.spool_time_constant_s, t.spool_time_constant_s), 1e-3)
+        << static_cast<int>(kind);
+  }
+}
+
 TEST(HydraulicLs, NoisyRecordGivesTable2LikeErrorsWithFilteringAndInstruments) {
   const plant::PlantParams p;
   io::SimulatedPlant plant(p, {true, 11});
