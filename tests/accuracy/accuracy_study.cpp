@@ -7,6 +7,8 @@
 //                  [--seeds N] [--estimator h1|hv|auto] [--excitation flat|shaped]
 //                  [--ident-noise 0|1] [--run-noise 0|1] [--fade S] [--variant paper|improved]
 //                  [--smoothing REL] [--smoothing-from HZ] [--coherence-weighted 0|1]
+//                  [--amplitude V] [--corner HZ] [--rest S] [--duty D] [--blocks N]
+//                  [--ka|--kv|--kd GAIN]
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -43,6 +45,8 @@ struct Args {
   double amplitude_v = 0.02;
   double kd = 1.0, kv = 0.5, ka = 0.25;
   int f2_ref = 1;
+  double rest_s = 2.0, duty = 0.5;
+  int blocks = 16;
 };
 
 struct Bands {
@@ -162,6 +166,12 @@ int main(int argc, char** argv) {
       a.kd = parse_d(v);
     else if (k == "--f2-ref")
       a.f2_ref = std::atoi(v);
+    else if (k == "--rest")
+      a.rest_s = parse_d(v);
+    else if (k == "--duty")
+      a.duty = parse_d(v);
+    else if (k == "--blocks")
+      a.blocks = std::atoi(v);
     else {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return 2;
@@ -196,6 +206,9 @@ int main(int argc, char** argv) {
         a.excitation == "flat" ? sysid::ExcitationKind::kFlat : sysid::ExcitationKind::kShaped;
     ids.shaped_corner_hz = a.corner_hz;
     ids.amplitude_v = a.amplitude_v;
+    ids.rest_duration_s = a.rest_s;
+    ids.duty_cycle = a.duty;
+    ids.blocks = a.blocks;
     auto ijob = jobs::build_identification_job(ids, known, limits, 1);
     plant.set_noise({a.ident_noise, seed * 7919 + 1});
     plant.reset();
