@@ -37,9 +37,10 @@ struct IdentificationSettings {
   unsigned long long seed = 1;  ///< excitation seed
   /// IF inversion: below this coherence a bin is treated as unreliable (see if_inversion).
   double coherence_floor = 0.5;
-  /// Flat by default: measured over seeds 1-3 (paper reference, noise on, auto estimator) the
-  /// shaped drive cut the IF scatter at 40-80 Hz (0.9-1.6 % against 3.2-7.7 %) but the run
-  /// error rose from 0.0154 to 0.0207 m/s^2, in 1-10 Hz, with worse spool estimates (C_sp, tau).
+  /// Flat by default: measured over seeds 1-5 (paper reference, noise on, auto estimator) the
+  /// shaped drive cuts the IF scatter at 40-80 Hz (0.9-1.7 % against 3.0-8.0 %) and the run
+  /// error from 0.0130 to 0.0123 m/s^2 (corner 15.9 or 30 Hz), but shakes the specimen's first
+  /// storey up to twice as hard (0.83 against 0.43 m/s^2 peak; README, issue 19).
   ExcitationKind excitation = ExcitationKind::kFlat;
   /// kShaped: corner of the rise, Hz; the spool's 1/(2 pi tau_sp) from the valve's data sheet
   /// (tau_sp = 10 ms: 15.9 Hz). The identification itself does not know tau_sp yet.

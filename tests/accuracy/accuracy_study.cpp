@@ -8,7 +8,7 @@
 //                  [--ident-noise 0|1] [--run-noise 0|1] [--fade S] [--variant paper|improved]
 //                  [--smoothing REL] [--smoothing-from HZ] [--coherence-weighted 0|1]
 //                  [--amplitude V] [--corner HZ] [--rest S] [--duty D] [--blocks N]
-//                  [--ka|--kv|--kd GAIN]
+//                  [--ka|--kv|--kd GAIN] [--advance SAMPLES]
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -47,6 +47,7 @@ struct Args {
   int f2_ref = 1;
   double rest_s = 2.0, duty = 0.5;
   int blocks = 16;
+  double advance = 1.0;
 };
 
 struct Bands {
@@ -172,6 +173,8 @@ int main(int argc, char** argv) {
       a.duty = parse_d(v);
     else if (k == "--blocks")
       a.blocks = std::atoi(v);
+    else if (k == "--advance")
+      a.advance = parse_d(v);
     else {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return 2;
@@ -281,6 +284,7 @@ int main(int argc, char** argv) {
     in.controller.if_shaping.smoothing_from_hz = a.smoothing_from;
     in.controller.if_shaping.coherence_weighted = a.coherence_weighted != 0;
     in.controller.if_shaping.fit_order = a.fit_order;
+    in.controller.if_shaping.advance_samples = a.advance;
     in.controller.if_shaping.f2_reference_velocity = a.f2_ref != 0;
     in.limits = limits;
     auto job = jobs::build_run_job(in, known, &ident, 2);

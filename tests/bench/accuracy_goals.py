@@ -109,10 +109,10 @@ def main():
                 a = s.post(f"/api/v1/identifications/{ident['id']}/approve", role="engineer")
                 assert a.status_code == 200, a.text
                 q = ident["quality"]
-                bands = " ".join(f"{b['lo_hz']:g}-{b['hi_hz']:g}:{b['mean_coherence']:.3f}"
+                bands = " ".join(f"{b['band_hz'][0]:g}-{b['band_hz'][1]:g}:{b['mean_coherence']:.3f}"
                                  for b in q["bands"])
-                print(f"seed {seed}: identification {q['estimator']}, excitation "
-                      f"{q.get('excitation', {})}, coherence {bands}", flush=True)
+                print(f"seed {seed}: identification {q['estimator']} (kappa {q['hv_kappa']:.3g}), "
+                      f"excitation {q.get('excitation', {})}, coherence {bands}", flush=True)
                 for c in cases:
                     level = 0.0
                     sim = {"noise": True, "seed": seed}
