@@ -123,6 +123,8 @@ bool JobRunner::begin(Job& job, const io::Plant& plant) noexcept {
   null_cycles_ = cycles_of(job.stop.sensor_null_ramp_s, dt);
   phase_cycles_ = rest_cycles_ = 0;
   last_u_ = 0.0;
+  spool_v_ = 0.0;
+  spool_decay_ = std::exp(-dt / job.stop_model.spool_time_constant_s);
   anchor_x_ = anchor_v_ = anchor_dv_ = anchor_dx_ = last_x_ = 0.0;
   primed_ = false;
   have_last_dpress_ = false;
@@ -244,7 +246,7 @@ void JobRunner::begin_stop(const Trip& trip, Sense& s, const control::Setpoint& 
   phase_cycles_ = rest_cycles_ = 0;
   fade_index_ = info.at_sample;
   if (info.mode == StopMode::kNull) {
-    null_from_v_ = last_u_;  // nothing to close a loop on: the last sane command to null
+    null_from_v_ = null_start_command();  // nothing to close a loop on: ramp to null from it
     plan_null(s);
     phase_ = CyclePhase::kSensorNull;
     return;
@@ -394,6 +396,17 @@ double JobRunner::centre(const Sense& s, double& aref) noexcept {
   return u;
 }
 
+double JobRunner::null_start_command() const noexcept {
+  // The ramp starts where the spool is, so that the flow through the valve has no step: from
+  // any other command the spool first runs there within a few time constants, and the table
+  // with it. The last command is not that one when the loss found the controller
+  // mid-transient: over 10 % datagram loss, a fresh reading after a gap stepped the one-step
+  // spool inversion to -0.32 V while the spool sat near 0.03 V, and a ramp from -0.32 V shook
+  // the table at 6-14 m/s^2 (planned: 1-3). The spool's own reading cannot be used: it is as
+  // old as the failure.
+  return spool_v_;
+}
+
 void JobRunner::plan_null(const Sense& s) noexcept {
   Job& j = *job_;
   AbortInfo& info = j.abort;
@@ -522,6 +535,7 @@ CycleReport JobRunner::step(io::Plant& plant, int overrun_streak,
   u = std::isfinite(u) ? std::clamp(u, -lim, lim) : 0.0;
   plant.write(u);
   last_u_ = u;
+  spool_v_ = spool_decay_ * spool_v_ + (1.0 - spool_decay_) * u;
   record_and_publish(s, aref, u, out);
   plant.advance();
   ++j.cycles_executed;

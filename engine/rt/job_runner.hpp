@@ -76,6 +76,7 @@ class JobRunner {
   [[nodiscard]] double centre(const Sense& s, double& aref) noexcept;
   [[nodiscard]] double null_valve(const Sense& s) noexcept;
   void plan_null(const Sense& s) noexcept;  // sizes the null ramp (and says how it fitted)
+  [[nodiscard]] double null_start_command() const noexcept;
   /// The stop's command towards `target` (plan `ff` + faded reference `ref`), through the
   /// job's controller (kWithReference) or the valve law.
   [[nodiscard]] double stop_command(const Sense& s, const MotionPoint& ff,
@@ -108,6 +109,10 @@ class JobRunner {
   double rest_x_lo_ = 0.0, rest_x_hi_ = 0.0;  // x over the current rest window
   double null_from_v_ = 0.0;
   double last_u_ = 0.0;
+  // Where the spool is, as the command that would hold it there: the commands written,
+  // through the spool's first-order lag (Eq 1). What a null stop ramps from.
+  double spool_v_ = 0.0;
+  double spool_decay_ = 0.0;
   // The drift at the trip (x - d_ref, v - v_ref): the kept controller's references carry it
   // and let it go over the fade, so that its own loops see no step at the trip.
   double drift_x_ = 0.0, drift_v_ = 0.0;

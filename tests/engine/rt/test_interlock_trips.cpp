@@ -332,6 +332,44 @@ TEST(InterlockTrip, BothMotionSensorsLostRampsTheValveToNull) {
   EXPECT_EQ(job->recording.u[job->recording.samples - 1], 0.0);
 }
 
+TEST(InterlockTrip, ANullStopRampsFromWhereTheSpoolIsNotFromATransientCommand) {
+  // The last 0.5 ms before both motion sensors fail, the command is a 1.5 V transient (as a
+  // one-step spool inversion gives on the first reading after a gap of the I/O link); the
+  // spool, 10 ms behind it, has moved 5 % of the way. A ramp from 1.5 V would first drive the
+  // table to Kq * 1.5 V = 0.34 m/s; from the spool's place the flow has no step.
+  auto job = open_loop(
+      2.0, [](double t) { return t >= 0.2995 ? 1.5 : 0.3 * std::sin(2 * kPi * 2.0 * t); });
+  job->prepare(kDt, ToyPlant::kEndStop);
+  job->stop_model.spool_time_constant_s = ToyPlant::kTau;
+  ToyPlant toy;
+  FaultInjectingPlant::Faults f;
+  f.after_s = 0.3;
+  f.nan_x = f.nan_accel = true;
+  FaultInjectingPlant plant(toy, f);
+  run_blocking(plant, *job, fast());
+  // What the specimen felt (the toy's undamped oil column rings on after the valve is at null,
+  // so "at rest" is not asked here): from 1.5 V the stop hit 23 m/s^2.
+  EXPECT_EQ(job->abort.trip.reason, TripReason::kSensor);
+  ASSERT_EQ(job->abort.mode, StopMode::kNull);
+  EXPECT_TRUE(job->abort.settled);
+  EXPECT_FALSE(toy.hit_end_stop());
+  const jobs::StopMetrics s = stop_figures(*job, "transient, then null");
+  ASSERT_TRUE(s.peak_stop_accel_true_m_s2.has_value());
+  EXPECT_LE(*s.peak_stop_accel_true_m_s2, job->limits.stop_accel_limit_m_s2);
+  EXPECT_LE(s.planned_decel_m_s2, job->limits.stop_accel_limit_m_s2);
+  EXPECT_EQ(s.valve_saturated_s, 0.0);
+  // Independently: the commands written up to the trip through the spool's lag.
+  const auto& u = job->recording.u;
+  const std::size_t k0 = job->samples_executed;  // the first cycle of the null ramp
+  const double e = std::exp(-kDt / ToyPlant::kTau);
+  double spool_v = 0.0;
+  for (std::size_t i = 0; i + 1 < k0; ++i) spool_v = e * spool_v + (1.0 - e) * u[i];
+  EXPECT_NEAR(u[k0 - 2], 1.5, 1e-12) << "the transient was written";
+  EXPECT_LT(std::abs(spool_v), 0.2);
+  EXPECT_NEAR(u[k0], spool_v, 0.01 * std::abs(spool_v)) << "the ramp's first command";
+  EXPECT_LE(std::abs(u[k0 + 1]), std::abs(u[k0]));
+}
+
 TEST(InterlockTrip, NonFiniteControllerOutputCutsTheDrive) {
   struct NanAfter : control::CycleController {
     void reset() noexcept override { n = 0; }
