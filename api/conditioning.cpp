@@ -2,24 +2,16 @@
 
 #include <cmath>
 
+#include "api/enum_json.hpp"
+#include "api/enum_tables.hpp"
 #include "api/json_body.hpp"
 #include "api/problem.hpp"
 
 namespace shakelab::api {
 
-const char* to_string(ConditioningMode m) { return m == ConditioningMode::kAuto ? "auto" : "none"; }
+const char* to_string(ConditioningMode m) { return enum_name(m); }
 
-const char* to_string(BaselineKind b) {
-  switch (b) {
-    case BaselineKind::kNone:
-      return "none";
-    case BaselineKind::kLinear:
-      return "linear";
-    case BaselineKind::kQuadratic:
-      return "quadratic";
-  }
-  return "?";
-}
+const char* to_string(BaselineKind b) { return enum_name(b); }
 
 RecordConditioning parse_conditioning(const nlohmann::json& body, const std::string& c,
                                       double record_dt_s, double duration_s) {
@@ -27,13 +19,8 @@ RecordConditioning parse_conditioning(const nlohmann::json& body, const std::str
   if (absent(body, c)) return out;
   expect_object(body, c);
   reject_unknown_keys(body, c, {"mode", "baseline", "highpass_hz", "taper_s"});
-  out.mode = one_of(body, c + "/mode", {"none", "auto"}, "none") == "auto"
-                 ? ConditioningMode::kAuto
-                 : ConditioningMode::kNone;
-  const std::string b = one_of(body, c + "/baseline", {"none", "linear", "quadratic"}, "linear");
-  out.baseline = b == "none"     ? BaselineKind::kNone
-                 : b == "linear" ? BaselineKind::kLinear
-                                 : BaselineKind::kQuadratic;
+  out.mode = enum_field(body, c + "/mode", ConditioningMode::kNone);
+  out.baseline = enum_field(body, c + "/baseline", BaselineKind::kLinear);
   const std::string hp = c + "/highpass_hz";
   if (const auto* v = find(body, hp); v && !v->is_string()) {
     const double f = require<double>(body, hp);

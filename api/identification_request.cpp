@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "api/enum_json.hpp"
 #include "api/json_body.hpp"
+#include "engine/enum_tables.hpp"
 #include "api/problem.hpp"
 
 namespace shakelab::api {
@@ -14,23 +16,9 @@ using nlohmann::json;
 }
 }  // namespace
 
-const char* to_string(sysid::Estimator estimator) {
-  switch (estimator) {
-    case sysid::Estimator::kH1:
-      return "h1";
-    case sysid::Estimator::kH2:
-      return "h2";
-    case sysid::Estimator::kHv:
-      return "hv";
-    case sysid::Estimator::kAuto:
-      return "auto";
-  }
-  return "?";
-}
+const char* to_string(sysid::Estimator estimator) { return enum_name(estimator); }
 
-const char* to_string(sysid::ExcitationKind excitation) {
-  return excitation == sysid::ExcitationKind::kFlat ? "flat" : "shaped";
-}
+const char* to_string(sysid::ExcitationKind excitation) { return enum_name(excitation); }
 
 SimulationOptions parse_simulation(const json& body, const std::string& p) {
   SimulationOptions sim;
@@ -94,14 +82,8 @@ IdentificationRequest parse_identification_request(const json& body,
     fail("/amplitude_v", "/amplitude_v = " + fmt_num(s.amplitude_v) + " V must be in (0, " +
                              fmt_num(limits.max_amplitude_v) + "]");
   }
-  const std::string est =
-      one_of(body, "/estimator", {"h1", "h2", "hv", "auto"}, to_string(s.estimator));
-  s.estimator = est == "h1"   ? sysid::Estimator::kH1
-                : est == "h2" ? sysid::Estimator::kH2
-                : est == "hv" ? sysid::Estimator::kHv
-                              : sysid::Estimator::kAuto;
-  const std::string exc = one_of(body, "/excitation", {"flat", "shaped"}, to_string(s.excitation));
-  s.excitation = exc == "flat" ? sysid::ExcitationKind::kFlat : sysid::ExcitationKind::kShaped;
+  s.estimator = enum_field(body, "/estimator", s.estimator);
+  s.excitation = enum_field(body, "/excitation", s.excitation);
   s.shaped_corner_hz = value_or<double>(body, "/shaped_corner_hz", s.shaped_corner_hz);
   if (!(s.shaped_corner_hz > 0.0) || !(s.shaped_corner_hz < nyquist)) {
     fail("/shaped_corner_hz", "/shaped_corner_hz = " + fmt_num(s.shaped_corner_hz) +

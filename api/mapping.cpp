@@ -5,10 +5,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "api/enum_json.hpp"
 #include "api/identification_request.hpp"
 #include "api/json_body.hpp"
 #include "api/problem.hpp"
 #include "api/spec.hpp"
+#include "engine/enum_tables.hpp"
 
 namespace shakelab::api {
 namespace {
@@ -171,10 +173,7 @@ json quality_details_json(const sysid::IdentificationQuality& q) {
 
 void quality_details_from_json(const json& j, sysid::IdentificationQuality& q) {
   if (!j.is_object()) return;
-  const std::string est = j.value("estimator", std::string("h1"));
-  q.estimator_used = est == "hv"   ? sysid::Estimator::kHv
-                     : est == "h2" ? sysid::Estimator::kH2
-                                   : sysid::Estimator::kH1;
+  q.estimator_used = archived_enum(j, "estimator", sysid::Estimator::kH1);
   q.estimator_reason = j.value("estimator_reason", std::string());
   q.hv_kappa = j.value("hv_kappa", 0.0);
   if (j.contains("noise_floor") && j["noise_floor"].is_object()) {
@@ -207,8 +206,7 @@ void quality_details_from_json(const json& j, sysid::IdentificationQuality& q) {
   }
   if (j.contains("excitation") && j["excitation"].is_object()) {
     const auto& e = j["excitation"];
-    q.excitation = e.value("kind", std::string("flat")) == "shaped" ? sysid::ExcitationKind::kShaped
-                                                                    : sysid::ExcitationKind::kFlat;
+    q.excitation = archived_enum(e, "kind", sysid::ExcitationKind::kFlat);
     q.excitation_peak_v = e.value("peak_v", 0.0);
     q.excitation_rms_v = e.value("rms_v", 0.0);
   }

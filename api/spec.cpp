@@ -7,6 +7,8 @@
 #include <tuple>
 
 #include "api/at2.hpp"
+#include "api/enum_json.hpp"
+#include "api/enum_tables.hpp"
 #include "api/json_body.hpp"
 #include "api/problem.hpp"
 
@@ -101,9 +103,7 @@ RandomReference parse_random(const json& body, const SpecLimits& limits) {
   if (has_peak) ref.peak_accel_m_s2 = positive(body, r + "/peak_accel_m_s2", "m/s^2");
   if (has_rms) ref.rms_accel_m_s2 = positive(body, r + "/rms_accel_m_s2", "m/s^2");
   ref.seed = value_or<std::uint64_t>(body, r + "/seed", 1);
-  const std::string w = one_of(body, r + "/window", {"hann", "tukey", "none"}, "hann");
-  ref.window = w == "hann" ? RandomWindow::kHann
-                           : (w == "tukey" ? RandomWindow::kTukey : RandomWindow::kNone);
+  ref.window = enum_field(body, r + "/window", RandomWindow::kHann);
   return ref;
 }
 
@@ -122,8 +122,7 @@ SineSweepReference parse_sweep(const json& body, const SpecLimits& limits) {
   check_duration(r + "/duration_s", ref.duration_s, limits);
   check_playable(r + "/duration_s", ref.duration_s, limits);
   ref.amplitude_m_s2 = positive(body, r + "/amplitude_m_s2", "m/s^2");
-  ref.sweep = one_of(body, r + "/sweep", {"log", "linear"}, "log") == "log" ? SweepLaw::kLog
-                                                                            : SweepLaw::kLinear;
+  ref.sweep = enum_field(body, r + "/sweep", SweepLaw::kLog);
   return ref;
 }
 
@@ -133,8 +132,8 @@ RecordReference parse_record(const json& body, const SpecLimits& limits) {
   if (absent(body, r + "/format") && !absent(body, r + "/text")) {
     fail(r + "/format", r + "/format is required (\"at2\") for a record given as text");
   }
-  const std::string format = one_of(body, r + "/format", {"samples", "at2"}, "samples");
-  if (format == "at2") {
+  const RecordFormat format = enum_field(body, r + "/format", RecordFormat::kSamples);
+  if (format == RecordFormat::kAt2) {
     reject_unknown_keys(body, r, {"kind", "format", "text", "scale", "conditioning"});
     ref.format = RecordFormat::kAt2;
     ref.at2_text = require<std::string>(body, r + "/text");
@@ -156,7 +155,7 @@ RecordReference parse_record(const json& body, const SpecLimits& limits) {
     ref.accel_m_s2 = require<std::vector<double>>(body, r + "/accel_m_s2");
     check_record_length(r + "/accel_m_s2", ref.accel_m_s2.size(), limits);
   }
-  const std::string samples_field = r + (format == "at2" ? "/text" : "/accel_m_s2");
+  const std::string samples_field = r + (format == RecordFormat::kAt2 ? "/text" : "/accel_m_s2");
   check_duration(samples_field, ref.duration_s(), limits);
   ref.scale = value_or<double>(body, r + "/scale", 1.0);
   if (!(ref.scale > 0.0)) {
@@ -237,23 +236,20 @@ ControllerSpec parse_controller(const json& body, const SpecLimits& limits) {
   cfg.variant = limits.default_variant;
   cfg.tvc = limits.default_tvc_gains;
   cfg.velocity_crossover_hz = limits.default_velocity_crossover_hz;
-  const std::string kind =
-      one_of(body, c + "/kind", {"fl_tvc", "fl", "classical", "open_loop"}, "");
-  if (kind.empty()) throw_required(c + "/kind");
+  const auto kind = optional_enum<ControllerKind>(body, c + "/kind");
+  if (!kind) throw_required(c + "/kind");
+  cfg.kind = *kind;
   cfg.if_shaping = limits.default_if_shaping;
   auto parse_variant = [&] {
-    const std::string v =
-        one_of(body, c + "/variant", {"paper", "improved"}, to_string(limits.default_variant));
-    cfg.variant = v == "paper" ? Variant::kPaper : Variant::kImproved;
+    cfg.variant = enum_field(body, c + "/variant", limits.default_variant);
     if (cfg.variant == Variant::kPaper && !absent(body, c + "/if_shaping")) {
       fail(c + "/if_shaping", c + "/if_shaping applies to the improved variant only");
     }
     parse_if_shaping(body, c + "/if_shaping", limits, cfg.if_shaping);
   };
-  if (kind == "fl_tvc") {
+  if (cfg.kind == ControllerKind::kFlTvc) {
     reject_unknown_keys(body, c,
                         {"kind", "variant", "tvc_gains", "velocity_crossover_hz", "if_shaping"});
-    cfg.kind = ControllerKind::kFlTvc;
     parse_variant();
     reject_unknown_keys(body, c + "/tvc_gains", {"kd", "kv", "ka"});
     const std::pair<const char*, double*> gains[] = {
@@ -277,13 +273,11 @@ ControllerSpec parse_controller(const json& body, const SpecLimits& limits) {
       fail(p, p + " = " + fmt_num(cfg.velocity_crossover_hz) + " Hz exceeds " +
                   fmt_num(max_crossover_hz) + " Hz (1 % of the control rate)");
     }
-  } else if (kind == "fl") {
+  } else if (cfg.kind == ControllerKind::kFl) {
     reject_unknown_keys(body, c, {"kind", "variant", "if_shaping"});
-    cfg.kind = ControllerKind::kFl;
     parse_variant();
-  } else if (kind == "classical") {
+  } else if (cfg.kind == ControllerKind::kClassical) {
     reject_unknown_keys(body, c, {"kind", "iterations", "gain"});
-    cfg.kind = ControllerKind::kClassical;
     cfg.classical_iterations = value_or<int>(body, c + "/iterations", 1);
     if (cfg.classical_iterations < 1 || cfg.classical_iterations > limits.max_iterations) {
       fail(c + "/iterations", c + "/iterations = " + std::to_string(cfg.classical_iterations) +
@@ -296,7 +290,6 @@ ControllerSpec parse_controller(const json& body, const SpecLimits& limits) {
     }
   } else {
     reject_unknown_keys(body, c, {"kind", "drive"});
-    cfg.kind = ControllerKind::kOpenLoop;
     const std::string d = c + "/drive";
     if (absent(body, d)) throw_required(d);
     expect_object(body, d);
@@ -467,32 +460,10 @@ bool has_control(const std::string& s, bool allow_tab_newline) {
 
 }  // namespace
 
-const char* to_string(ControllerKind kind) {
-  switch (kind) {
-    case ControllerKind::kFlTvc:
-      return "fl_tvc";
-    case ControllerKind::kFl:
-      return "fl";
-    case ControllerKind::kClassical:
-      return "classical";
-    case ControllerKind::kOpenLoop:
-      return "open_loop";
-  }
-  return "?";
-}
-const char* to_string(Variant variant) { return variant == Variant::kPaper ? "paper" : "improved"; }
-const char* to_string(RandomWindow window) {
-  switch (window) {
-    case RandomWindow::kHann:
-      return "hann";
-    case RandomWindow::kTukey:
-      return "tukey";
-    case RandomWindow::kNone:
-      return "none";
-  }
-  return "?";
-}
-const char* to_string(SweepLaw law) { return law == SweepLaw::kLog ? "log" : "linear"; }
+const char* to_string(ControllerKind kind) { return enum_name(kind); }
+const char* to_string(Variant variant) { return enum_name(variant); }
+const char* to_string(RandomWindow window) { return enum_name(window); }
+const char* to_string(SweepLaw law) { return enum_name(law); }
 
 bool operator==(const ControllerSpec& a, const ControllerSpec& b) {
   const auto& x = a.config;

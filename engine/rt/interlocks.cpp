@@ -1,5 +1,7 @@
 #include "engine/rt/interlocks.hpp"
 
+#include "engine/enum_tables.hpp"
+
 #include <bit>
 #include <cmath>
 #include <sstream>
@@ -7,57 +9,9 @@
 
 namespace shakelab::rt {
 
-const char* to_string(TripReason r) noexcept {
-  switch (r) {
-    case TripReason::kNone:
-      return "none";
-    case TripReason::kStroke:
-      return "stroke";
-    case TripReason::kVelocity:
-      return "velocity";
-    case TripReason::kPressure:
-      return "pressure";
-    case TripReason::kSaturation:
-      return "saturation";
-    case TripReason::kRmsError:
-      return "rms_error";
-    case TripReason::kSensor:
-      return "sensor";
-    case TripReason::kDeadline:
-      return "deadline";
-    case TripReason::kOperator:
-      return "operator";
-    case TripReason::kIo:
-      return "io";
-  }
-  return "unknown";
-}
+const char* to_string(TripReason r) noexcept { return enum_name(r); }
 
-const char* to_string(SensorChannel c) noexcept {
-  switch (c) {
-    case SensorChannel::kNone:
-      return "none";
-    case SensorChannel::kDisplacement:
-      return "x";
-    case SensorChannel::kAcceleration:
-      return "a";
-    case SensorChannel::kSpool:
-      return "spool";
-    case SensorChannel::kP1:
-      return "p1";
-    case SensorChannel::kP2:
-      return "p2";
-    case SensorChannel::kPs:
-      return "ps";
-    case SensorChannel::kPr:
-      return "pr";
-    case SensorChannel::kLoadCell:
-      return "load_cell";
-    case SensorChannel::kValveCmd:
-      return "valve_cmd";
-  }
-  return "unknown";
-}
+const char* to_string(SensorChannel c) noexcept { return enum_name(c); }
 
 void InterlockLimits::validate(double end_stop_m, double dt_s) const {
   auto bad = [](const char* what, double v, const char* rule) {

@@ -1,5 +1,7 @@
 #include "engine/rt/job.hpp"
 
+#include "engine/enum_tables.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -8,25 +10,9 @@
 
 namespace shakelab::rt {
 
-const char* to_string(JobKind k) noexcept {
-  return k == JobKind::kIdentification ? "identification" : "run";
-}
+const char* to_string(JobKind k) noexcept { return enum_name(k); }
 
-const char* to_string(JobStatus s) noexcept {
-  switch (s) {
-    case JobStatus::kPending:
-      return "pending";
-    case JobStatus::kCompleted:
-      return "completed";
-    case JobStatus::kAborted:
-      return "aborted";
-    case JobStatus::kFailed:
-      return "failed";
-    case JobStatus::kRefused:
-      return "refused";
-  }
-  return "unknown";
-}
+const char* to_string(JobStatus s) noexcept { return enum_name(s); }
 
 double level_db_to_scale(double level_db) {
   if (!std::isfinite(level_db) || std::abs(level_db) > 60.0) {
@@ -37,21 +23,7 @@ double level_db_to_scale(double level_db) {
   return std::pow(10.0, level_db / 20.0);
 }
 
-const char* to_string(StopMode m) noexcept {
-  switch (m) {
-    case StopMode::kWithReference:
-      return "with_reference";
-    case StopMode::kDriveCut:
-      return "drive_cut";
-    case StopMode::kNoAcceleration:
-      return "no_acceleration";
-    case StopMode::kNoPosition:
-      return "no_position";
-    case StopMode::kNull:
-      return "null";
-  }
-  return "unknown";
-}
+const char* to_string(StopMode m) noexcept { return enum_name(m); }
 
 void StopParams::validate() const {
   gains.validate();

@@ -1,5 +1,7 @@
 #include "engine/rt/job_runner.hpp"
 
+#include "engine/enum_tables.hpp"
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -10,41 +12,9 @@
 
 namespace shakelab::rt {
 
-const char* to_string(CyclePhase p) noexcept {
-  switch (p) {
-    case CyclePhase::kIdle:
-      return "idle";
-    case CyclePhase::kTracking:
-      return "tracking";
-    case CyclePhase::kStopping:
-      return "stopping";
-    case CyclePhase::kCentering:
-      return "centering";
-    case CyclePhase::kSensorNull:
-      return "sensor_null";
-    case CyclePhase::kDone:
-      return "done";
-  }
-  return "unknown";
-}
+const char* to_string(CyclePhase p) noexcept { return enum_name(p); }
 
-const char* to_string(LoopEventType t) noexcept {
-  switch (t) {
-    case LoopEventType::kJobStarted:
-      return "job_started";
-    case LoopEventType::kJobFinished:
-      return "job_finished";
-    case LoopEventType::kInterlockTrip:
-      return "interlock_trip";
-    case LoopEventType::kStartRefused:
-      return "start_refused";
-    case LoopEventType::kFaultCleared:
-      return "fault_cleared";
-    case LoopEventType::kResetRefused:
-      return "reset_refused";
-  }
-  return "unknown";
-}
+const char* to_string(LoopEventType t) noexcept { return enum_name(t); }
 
 namespace {
 

@@ -1,5 +1,7 @@
 #include "engine/rt/loop.hpp"
 
+#include "engine/enum_tables.hpp"
+
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
@@ -9,19 +11,7 @@
 
 namespace shakelab::rt {
 
-const char* to_string(LoopState s) noexcept {
-  switch (s) {
-    case LoopState::kIdle:
-      return "idle";
-    case LoopState::kRunning:
-      return "running";
-    case LoopState::kFading:
-      return "fading";
-    case LoopState::kFault:
-      return "fault";
-  }
-  return "unknown";
-}
+const char* to_string(LoopState s) noexcept { return enum_name(s); }
 
 namespace {
 

@@ -1,11 +1,13 @@
 #include "engine/rt/pacing.hpp"
 
+#include "engine/enum_tables.hpp"
+
 #include <cerrno>
 #include <cmath>
 
 namespace shakelab::rt {
 
-const char* to_string(Pacing p) noexcept { return p == Pacing::kFast ? "fast" : "realtime"; }
+const char* to_string(Pacing p) noexcept { return enum_name(p); }
 
 namespace {
 timespec to_timespec(std::int64_t ns) noexcept {

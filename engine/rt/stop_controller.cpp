@@ -1,5 +1,7 @@
 #include "engine/rt/stop_controller.hpp"
 
+#include "engine/enum_tables.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -37,9 +39,7 @@ Errors errors(const MotionPoint& target, const StopFeedback& fb) noexcept {
 
 }  // namespace
 
-const char* to_string(StopActuation a) noexcept {
-  return a == StopActuation::kForceRate ? "force_rate" : "valve";
-}
+const char* to_string(StopActuation a) noexcept { return enum_name(a); }
 
 void StopModel::validate() const {
   const Field f[] = {{"moving_mass_kg", moving_mass_kg},

@@ -1,5 +1,7 @@
 #include "engine/rt/stop_planner.hpp"
 
+#include "engine/enum_tables.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -19,23 +21,7 @@ bool fits(const MotionProfile& p, const StrokeBounds& b) noexcept {
 
 }  // namespace
 
-const char* to_string(StopFit f) noexcept {
-  switch (f) {
-    case StopFit::kPreferred:
-      return "preferred";
-    case StopFit::kHard:
-      return "hard";
-    case StopFit::kJerkRaised:
-      return "jerk_raised";
-    case StopFit::kAboveLimit:
-      return "above_limit";
-    case StopFit::kCannotFit:
-      return "cannot_fit";
-    case StopFit::kPositionBlind:
-      return "position_blind";
-  }
-  return "unknown";
-}
+const char* to_string(StopFit f) noexcept { return enum_name(f); }
 
 MotionProfile stop_profile(double x0_m, double v0_m_s, double a0_m_s2, double accel_m_s2,
                            double jerk_m_s3) noexcept {

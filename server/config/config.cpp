@@ -3,6 +3,7 @@
 #include "storage/records.hpp"
 
 #include "engine/control/response_shaping.hpp"
+#include "engine/enum_tables.hpp"
 #include "engine/plant/plant_state.hpp"
 
 #include <cmath>
@@ -22,6 +23,16 @@ using nlohmann::json;
 
 /// One object of the config file. Every key read is remembered, so that `finish()` can reject
 /// the keys nobody asked for: a typo in a lab config must not pass silently.
+// "fast or realtime", "h1, h2, hv or auto": the names of E, from its table.
+template <NamedEnum E>
+std::string choices() {
+  std::string names;
+  const auto& table = enum_names(E{});
+  for (std::size_t i = 0; i < table.size(); ++i)
+    names += (i == 0 ? "" : i + 1 == table.size() ? " or " : ", ") + std::string(table[i].name);
+  return names;
+}
+
 class Section {
  public:
   Section(const json& obj, std::string path, const std::string& file)
@@ -59,6 +70,13 @@ class Section {
     } else if constexpr (std::is_same_v<T, std::string>) {
       if (!it->is_string()) fail(where, "expected a string");
       out = it->get<std::string>();
+    } else if constexpr (NamedEnum<T>) {
+      // The names come from the enum's one table (engine/enum_tables.hpp).
+      const std::string names = choices<T>();
+      if (!it->is_string()) fail(where, "expected " + names);
+      const auto v = enum_from_name<T>(it->template get_ref<const std::string&>());
+      if (!v) fail(where, "expected " + names + ", got \"" + it->get<std::string>() + "\"");
+      out = *v;
     } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
       if (!it->is_array()) fail(where, "expected an array of strings");
       out.clear();
@@ -115,20 +133,6 @@ class Section {
   std::set<std::string> seen_;
 };
 
-control::Variant parse_variant(const std::string& s, Section& sec) {
-  if (s == "paper") return control::Variant::kPaper;
-  if (s == "improved") return control::Variant::kImproved;
-  sec.fail(sec.name("variant"), "expected \"paper\" or \"improved\", got \"" + s + "\"");
-}
-
-sysid::Estimator parse_estimator(const std::string& s, Section& sec) {
-  if (s == "h1") return sysid::Estimator::kH1;
-  if (s == "h2") return sysid::Estimator::kH2;
-  if (s == "hv") return sysid::Estimator::kHv;
-  if (s == "auto") return sysid::Estimator::kAuto;
-  sec.fail(sec.name("estimator"), "expected h1, h2, hv or auto, got \"" + s + "\"");
-}
-
 void read_server(Section s, ServerSettings& c) {
   s.get("bind", c.bind);
   s.get("port", c.port);
@@ -149,7 +153,8 @@ void read_server(Section s, ServerSettings& c) {
     s.fail(s.name("job_memory_budget_bytes"), "must be at least 16 MiB (16777216)");
 
   if (c.port < 0 || c.port > 65535) s.fail(s.name("port"), "must be 0..65535");
-  if (c.pace != "fast" && c.pace != "realtime") s.fail(s.name("pace"), "expected fast or realtime");
+  if (!enum_from_name<rt::Pacing>(c.pace))
+    s.fail(s.name("pace"), "expected " + choices<rt::Pacing>() + ", got \"" + c.pace + "\"");
   static const std::set<std::string> levels{"trace", "debug", "info", "warn", "error", "off"};
   if (!levels.count(c.log_level)) s.fail(s.name("log_level"), "unknown level " + c.log_level);
   if (c.log_format != "text" && c.log_format != "json")
@@ -295,27 +300,19 @@ void read_plant(Section s, plant::PlantParams& p, PlantIoSettings& io) {
 }
 
 void read_identification(Section s, sysid::IdentificationSettings& c) {
-  std::string est;
   s.get("blocks", c.blocks);
   s.get("block_duration_s", c.block_duration_s);
   s.get_band("band_hz", c.band_lo_hz, c.band_hi_hz);
   s.get("amplitude_v", c.amplitude_v);
-  s.get("estimator", est);
+  s.get("estimator", c.estimator);
   s.get("duty_cycle", c.duty_cycle);
   s.get("coherence_floor", c.coherence_floor);
   s.get("seed", c.seed);
-  std::string exc;
-  s.get("excitation", exc);
+  s.get("excitation", c.excitation);
   s.get("shaped_corner_hz", c.shaped_corner_hz);
   s.get("rest_duration_s", c.rest_duration_s);
   s.get("auto_h1_bias_threshold", c.auto_h1_bias_threshold);
   s.finish();
-  if (!est.empty()) c.estimator = parse_estimator(est, s);
-  if (!exc.empty()) {
-    if (exc != "flat" && exc != "shaped")
-      s.fail(s.name("excitation"), "expected flat or shaped, got \"" + exc + "\"");
-    c.excitation = exc == "flat" ? sysid::ExcitationKind::kFlat : sysid::ExcitationKind::kShaped;
-  }
   if (!(c.shaped_corner_hz > 0)) s.fail(s.name("shaped_corner_hz"), "must be > 0");
   if (!(c.rest_duration_s >= 0 && c.rest_duration_s <= 60))
     s.fail(s.name("rest_duration_s"), "must be in [0, 60] s");
@@ -329,9 +326,7 @@ void read_identification(Section s, sysid::IdentificationSettings& c) {
 }
 
 void read_controller(Section s, ControllerDefaults& c) {
-  std::string variant;
-  s.get("variant", variant);
-  if (!variant.empty()) c.variant = parse_variant(variant, s);
+  s.get("variant", c.variant);
   if (s.has("tvc_gains")) {
     Section g = s.child("tvc_gains");
     g.get("kd", c.tvc_gains.kd);
