@@ -10,6 +10,11 @@ shakelab_module_includes(shakelab_engine engine)
 target_link_libraries(shakelab_engine PUBLIC Eigen3::Eigen PkgConfig::FFTW3 Threads::Threads
   ZLIB::ZLIB)
 target_compile_options(shakelab_engine PRIVATE -O3)
+# The plant's step takes 8-10 square roots a cycle; nothing reads errno after them, and without
+# -fno-math-errno each std::sqrt carries a compare and a branch to the libm call that would set
+# it. The flag permits no value-changing transformation (test_trajectory_reference, bit for bit).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/plant/dynamics.cpp
+  PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 shakelab_forbid_includes(shakelab_engine DIR ${CMAKE_CURRENT_SOURCE_DIR}
   PATTERNS "boost/" "sqlite" "nlohmann" "spdlog" "fmt/" "CLI/" "<fstream>" "<iostream>"
            "\"storage/" "\"api/" "\"server/")

@@ -26,16 +26,11 @@ struct ChamberFlows {
 /// Force of the end-stop buffer on the table, N (zero inside the free stroke).
 [[nodiscard]] double end_stop_force_n(const PlantModel& m, double x_m, double v_m_s) noexcept;
 
-/// Acceleration of every dof (Eq 9) at a state; writes m.dof entries of accel. The valve
-/// input does not enter, so this is also the measured table acceleration at that state.
-void accelerations(const PlantModel& m, const PlantState& s, double* accel_m_s2) noexcept;
-
-/// Time derivative of the state for a valve input u_v (already saturated), Eqs 1-9.
+/// Time derivative of the state for a valve input u_v (already saturated), Eqs 1-9. Entries
+/// beyond the model's dof are zero; v_m_s[0] is the table acceleration, which the valve input
+/// does not enter (so it is also the measured acceleration at that state).
 [[nodiscard]] PlantStateDerivative derivative(const PlantModel& m, const PlantState& s,
                                               double u_v) noexcept;
-
-/// One classical RK4 step of length h with u_v held; no constraints applied.
-void rk4_step(const PlantModel& m, PlantState& s, double u_v, double h_s) noexcept;
 
 /// RK4 substeps the hydraulic stiffness at this state requires for one m.dt_s (>= 1).
 /// The orifice law's slope is bounded by 1.25 p_tr^-1/2, so the chamber-pressure eigenvalue is
@@ -47,7 +42,9 @@ void rk4_step(const PlantModel& m, PlantState& s, double u_v, double h_s) noexce
 void apply_constraints(const PlantModel& m, PlantState& s) noexcept;
 
 /// The plant's physical step over m.dt_s with u_v held (saturated here to the valve limit):
-/// as many RK4 substeps as substeps_needed(), then apply_constraints().
+/// as many classical RK4 substeps as substeps_needed(), each followed by apply_constraints().
+/// The reference it is tested against, bit for bit, is the textbook RK4 on the readable
+/// derivative in tests/engine/plant/baseline_plant.hpp.
 void step(const PlantModel& m, PlantState& s, double u_v) noexcept;
 
 /// step() reusing the derivative at the start state (FSAL): every entry of the first RK4 stage

@@ -113,6 +113,9 @@ PlantModel make_plant_model(const PlantParams& params) {
     for (int j = 0; j < n; ++j) {
       m.minv_k[i * kMaxDof + j] = minv(i) * sm.stiffness(i, j);
       m.minv_c[i * kMaxDof + j] = minv(i) * sm.damping(i, j);
+      const std::size_t at = static_cast<std::size_t>((j * kMaxDofPairs + i / 2) * 2 + i % 2);
+      m.minv_k_cols[at] = m.minv_k[i * kMaxDof + j];
+      m.minv_c_cols[at] = m.minv_c[i * kMaxDof + j];
     }
   }
   m.inv_table_mass_1_kg = minv(0);

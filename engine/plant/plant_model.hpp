@@ -24,12 +24,20 @@ struct StructureMatrices {
 /// Throws std::invalid_argument on non-physical parameters (offending values in the message).
 [[nodiscard]] StructureMatrices build_structure(const PlantParams& params);
 
+/// Rows of Eq 9 taken two at a time by the integrator (dynamics.cpp), rounded up.
+inline constexpr int kMaxDofPairs = (kMaxDof + 1) / 2;
+
 /// Precomputed plant. Plain data; copying is cheap and allocation-free.
 struct PlantModel {
   int dof = 3;  ///< storeys + 1
   /// M^-1 K and M^-1 C, row-major dof x dof in the top-left of kMaxDof x kMaxDof.
   std::array<double, kMaxDof * kMaxDof> minv_k{};
   std::array<double, kMaxDof * kMaxDof> minv_c{};
+  /// The same entries column by column in pairs of rows, the layout the integrator reads:
+  /// rows 2p, 2p+1 of column j at [(j * kMaxDofPairs + p) * 2 + 0, 1]; zero where a row is
+  /// beyond dof.
+  alignas(16) std::array<double, 2 * kMaxDofPairs * kMaxDof> minv_k_cols{};
+  alignas(16) std::array<double, 2 * kMaxDofPairs * kMaxDof> minv_c_cols{};
   double inv_table_mass_1_kg = 0.0;  ///< 1 / (Mt + mp)
 
   // Hydraulics (Eqs 1-8).
