@@ -6,8 +6,6 @@
 namespace shakelab::io {
 namespace {
 
-inline std::uint64_t rotl(std::uint64_t x, int k) noexcept { return (x << k) | (x >> (64 - k)); }
-
 inline std::uint64_t splitmix64(std::uint64_t& x) noexcept {
   std::uint64_t z = (x += 0x9e3779b97f4a7c15ULL);
   z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
@@ -47,32 +45,9 @@ void GaussianRng::seed(std::uint64_t seed_value) noexcept {
   for (auto& w : s_) w = splitmix64(x);
 }
 
-std::uint64_t GaussianRng::next_u64() noexcept {
-  const std::uint64_t result = rotl(s_[1] * 5, 7) * 9;
-  const std::uint64_t t = s_[1] << 17;
-  s_[2] ^= s_[0];
-  s_[3] ^= s_[1];
-  s_[1] ^= s_[2];
-  s_[0] ^= s_[3];
-  s_[2] ^= t;
-  s_[3] = rotl(s_[3], 45);
-  return result;
-}
-
 double GaussianRng::uniform() noexcept {
   // 53 random bits, shifted by half an ulp so 0 is never returned (log() below).
   return (static_cast<double>(next_u64() >> 11) + 0.5) * 0x1.0p-53;
-}
-
-double GaussianRng::normal() noexcept {
-  // Layer index from the low 7 bits, signed 32-bit abscissa from the high 32: independent bits.
-  const std::uint64_t r = next_u64();
-  const auto hz = static_cast<std::int32_t>(static_cast<std::uint32_t>(r >> 32));
-  const auto iz = static_cast<std::uint32_t>(r & 127u);
-  const std::uint32_t abs_hz = hz < 0 ? static_cast<std::uint32_t>(-(static_cast<std::int64_t>(hz)))
-                                      : static_cast<std::uint32_t>(hz);
-  if (abs_hz < kn_[iz]) return hz * wn_[iz];
-  return normal_tail(hz, iz);
 }
 
 double GaussianRng::normal_tail(std::int32_t hz, std::uint32_t iz) noexcept {

@@ -55,11 +55,14 @@ void SimulatedPlant::write(double valve_v) noexcept {
 void SimulatedPlant::advance() noexcept {
   const double u = std::clamp(cmd_v_ + n_.valve, -model_.valve_limit_v, model_.valve_limit_v);
   last_valve_input_v_ = u;
+  // The next sample's noise does not depend on the state (same draws, same order): drawn before
+  // the step, its instructions retire while the step's dependency chain (square roots, the
+  // chamber division) runs, instead of standing between the step and the controller.
+  draw_noise();
   plant::step(model_, state_, u, deriv_);  // leaves deriv_ at the new state
   ++cycles_;
   // Time from the cycle count, so it does not drift by rounding over long runs.
   t_s_ = static_cast<double>(cycles_) * model_.dt_s;
-  draw_noise();
   update_measurements();
 }
 
