@@ -68,11 +68,16 @@ FlTerms fl_terms(const FlParams& p, bool positive_branch, double x_m, double v_m
   return t;
 }
 
-double fl_spool_demand(const FlParams& p, const FlTerms& t, double dp_des_n_s) noexcept {
-  const double guard = kF1GuardFraction * p.nominal_f1();
+double f1_guard(const FlParams& p) noexcept { return kF1GuardFraction * p.nominal_f1(); }
+
+double fl_spool_demand(const FlTerms& t, double dp_des_n_s, double f1_guard_n_s_m) noexcept {
   double f1 = t.f1;
-  if (std::abs(f1) < guard) f1 = f1 < 0.0 ? -guard : guard;
+  if (std::abs(f1) < f1_guard_n_s_m) f1 = f1 < 0.0 ? -f1_guard_n_s_m : f1_guard_n_s_m;
   return (dp_des_n_s - t.f2 - t.f3) / f1;  // Eq 19
+}
+
+double fl_spool_demand(const FlParams& p, const FlTerms& t, double dp_des_n_s) noexcept {
+  return fl_spool_demand(t, dp_des_n_s, f1_guard(p));
 }
 
 double spool_inversion_voltage(const FlParams& p, double y_des_m, double dy_des_m_s) noexcept {
@@ -80,10 +85,18 @@ double spool_inversion_voltage(const FlParams& p, double y_des_m, double dy_des_
                  p.valve_limit_v);  // Eq 20
 }
 
+HeldCommandInversion::HeldCommandInversion(const FlParams& p, double dt_s) noexcept
+    : decay(std::exp(-dt_s / p.spool_time_constant_s)),
+      denominator((1.0 - decay) * p.spool_gain_m_v),
+      valve_limit_v(p.valve_limit_v) {}
+
+double HeldCommandInversion::voltage(double y_now_m, double y_target_m) const noexcept {
+  return clamp_v((y_target_m - decay * y_now_m) / denominator, valve_limit_v);
+}
+
 double held_command_inversion_voltage(const FlParams& p, double dt_s, double y_now_m,
                                       double y_target_m) noexcept {
-  const double e = std::exp(-dt_s / p.spool_time_constant_s);
-  return clamp_v((y_target_m - e * y_now_m) / ((1.0 - e) * p.spool_gain_m_v), p.valve_limit_v);
+  return HeldCommandInversion(p, dt_s).voltage(y_now_m, y_target_m);
 }
 
 }  // namespace shakelab::control

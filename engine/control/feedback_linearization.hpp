@@ -53,6 +53,13 @@ inline constexpr double kF1GuardFraction = 1e-3;
 [[nodiscard]] double fl_spool_demand(const FlParams& p, const FlTerms& t,
                                      double dp_des_n_s) noexcept;
 
+/// The |F1| floor of fl_spool_demand(): kF1GuardFraction * p.nominal_f1(). Pure.
+[[nodiscard]] double f1_guard(const FlParams& p) noexcept;
+/// fl_spool_demand() with its guard precomputed (f1_guard()): the same result without the
+/// square root and divisions of nominal_f1() in every cycle. Pure, RT-safe.
+[[nodiscard]] double fl_spool_demand(const FlTerms& t, double dp_des_n_s,
+                                     double f1_guard_n_s_m) noexcept;
+
 /// Eq 20: u_FL = (tau_sp dy_des/dt + y_des) / C_sp, clamped to +/- valve_limit_v. Pure, RT-safe.
 [[nodiscard]] double spool_inversion_voltage(const FlParams& p, double y_des_m,
                                              double dy_des_m_s) noexcept;
@@ -63,5 +70,19 @@ inline constexpr double kF1GuardFraction = 1e-3;
 /// lag of the BDF4 inversion against a held command. Clamped like Eq 20. Pure, RT-safe.
 [[nodiscard]] double held_command_inversion_voltage(const FlParams& p, double dt_s, double y_now_m,
                                                     double y_target_m) noexcept;
+
+/// held_command_inversion_voltage() with e = exp(-dt/tau) and (1 - e) C_sp computed once (off
+/// the cycle): voltage() gives the same result, bit for bit, with no exp() per call.
+struct HeldCommandInversion {
+  double decay = 0.0;        ///< e = exp(-dt/tau_sp), the spool's decay over one held step
+  double denominator = 0.0;  ///< (1 - e) C_sp, m/V
+  double valve_limit_v = 10.0;
+
+  HeldCommandInversion() = default;
+  HeldCommandInversion(const FlParams& p, double dt_s) noexcept;
+  /// The held voltage taking the spool from y_now_m to y_target_m in one step, clamped to
+  /// +/- valve_limit_v. Pure, RT-safe.
+  [[nodiscard]] double voltage(double y_now_m, double y_target_m) const noexcept;
+};
 
 }  // namespace shakelab::control

@@ -27,9 +27,7 @@ FlTvcOptions FlTvcOptions::from_config(const ControllerConfig& cfg, double dt_s)
 }
 
 FlTvcController::FlTvcController(const FlParams& params, const FlTvcOptions& options)
-    : params_(params),
-      options_(options),
-      bdf4_(options.dt_s) {
+    : params_(params), options_(options), bdf4_(options.dt_s) {
   // Validate through the same checks an identification goes through.
   sysid::HydraulicEstimate est;
   est.area_m2 = params.area_m2;
@@ -39,7 +37,10 @@ FlTvcController::FlTvcController(const FlParams& params, const FlTvcOptions& opt
   est.spool_time_constant_s = params.spool_time_constant_s;
   (void)FlParams::from_estimate(est, params.chamber_volume_m3, params.supply_pressure_pa,
                                 params.return_pressure_pa, params.valve_limit_v);
-  spool_decay_ = std::exp(-options.dt_s / params.spool_time_constant_s);
+  // Constants of every cycle computed once: the held inversion's exp() and the F1 floor's
+  // square root and divisions (same values, bit for bit).
+  held_ = HeldCommandInversion(params_, options.dt_s);
+  f1_guard_ = f1_guard(params_);
   reset();
 }
 
@@ -57,7 +58,7 @@ double FlTvcController::update(const io::Measurements& m, double velocity_m_s,
       options_.branch == BranchSource::kMeasuredSpool ? m.spool_m >= 0.0 : y_prev_m_ >= 0.0;
   const double v_f2 = options_.f2_reference_velocity ? sp.v_ref_m_s : v_hat;
   const FlTerms terms = fl_terms(params_, positive, m.x_m, v_f2, m.p1_pa, m.p2_pa);  // Eqs 12-18
-  const double y_des = fl_spool_demand(params_, terms, sp.dp_des_n_s);               // Eq 19
+  const double y_des = fl_spool_demand(terms, sp.dp_des_n_s, f1_guard_);             // Eq 19
   const double dy_des = bdf4_.update(y_des);                                         // Eq 21
   const double u_tvc = options_.tvc_enabled ? tvc_voltage(options_.gains, sp.d_ref_m, sp.v_ref_m_s,
                                                           sp.a_ref_m_s2, m.x_m, v_hat, m.a_m_s2)
@@ -67,8 +68,8 @@ double FlTvcController::update(const io::Measurements& m, double velocity_m_s,
     // The TVC asks for the spool its voltage would hold in steady state; the exact inversion
     // then delivers it one step later instead of through the spool's first-order lag.
     const double y_target = y_des + params_.spool_gain_m_v * u_tvc;
-    const double u = held_command_inversion_voltage(params_, options_.dt_s, y_model_m_, y_target);
-    y_model_m_ = spool_decay_ * y_model_m_ + (1.0 - spool_decay_) * params_.spool_gain_m_v * u;
+    const double u = held_.voltage(y_model_m_, y_target);
+    y_model_m_ = held_.decay * y_model_m_ + (1.0 - held_.decay) * params_.spool_gain_m_v * u;
     last_ = Diagnostics{y_des, dy_des, u, u_tvc, v_hat, positive};  // u_fl_v: the whole command
     return u;
   }

@@ -79,8 +79,9 @@ class FlTvcController final : public CycleController {
   FlTvcOptions options_;
   Bdf4Differentiator bdf4_;
   double y_prev_m_ = 0.0;
-  double y_model_m_ = 0.0;    ///< kImproved: spool predicted by Eq 1 from the commands written
-  double spool_decay_ = 0.0;  ///< exp(-dt/tau_sp), identified tau
+  double y_model_m_ = 0.0;     ///< kImproved: spool predicted by Eq 1 from the commands written
+  HeldCommandInversion held_;  ///< exp(-dt/tau_sp) and (1 - e) C_sp, identified tau
+  double f1_guard_ = 0.0;      ///< fl_spool_demand()'s |F1| floor
   Diagnostics last_;
 };
 

@@ -101,3 +101,32 @@ TEST(FeedbackLinearization, RejectsNonPhysicalEstimates) {
 
 }  // namespace
 }  // namespace shakelab::control
+
+// The controller's per-cycle forms with their constants precomputed (issue 17) give the same
+// numbers, bit for bit, as the readable free functions, across the guard and the clamp.
+namespace shakelab::control {
+namespace {
+TEST(FeedbackLinearization, PrecomputedFormsMatchFreeFunctionsBitForBit) {
+  const FlParams p = table1();
+  const double guard = f1_guard(p);
+  EXPECT_EQ(guard, kF1GuardFraction * p.nominal_f1());
+  const HeldCommandInversion held(p, 1e-4);
+  int guarded = 0, clamped = 0;
+  for (int i = -200; i <= 200; ++i) {
+    FlTerms t;
+    t.f1 = 1e-4 * guard * i * i * i;  // from far below the guard to far above it
+    t.f2 = 3e5 * std::sin(0.37 * i);
+    t.f3 = 1e3 * std::cos(0.11 * i);
+    const double dp = 4e6 * std::sin(0.05 * i);
+    guarded += std::abs(t.f1) < guard;
+    EXPECT_EQ(fl_spool_demand(t, dp, guard), fl_spool_demand(p, t, dp)) << i;
+    const double y_now = 1.8e-3 * std::sin(0.21 * i), y_target = 1.8e-3 * std::cos(0.013 * i);
+    const double u = held.voltage(y_now, y_target);
+    clamped += std::abs(u) == p.valve_limit_v;
+    EXPECT_EQ(u, held_command_inversion_voltage(p, 1e-4, y_now, y_target)) << i;
+  }
+  EXPECT_GT(guarded, 10);
+  EXPECT_GT(clamped, 10);
+}
+}  // namespace
+}  // namespace shakelab::control
