@@ -1,24 +1,34 @@
 #!/usr/bin/python3
-"""Benchmark (not a test), issue 6: loop wake-up lateness of a 60 s realtime-paced run at 10 kHz,
-(a) with nothing else attached, (b) with 20 WebSocket clients at 1 kHz and an HTTP load (a
-thread pool hammering GET /api/v1/table). Each scenario runs on a fresh server so the loop
-figures of GET /api/v1/table cover that run only.
+"""Benchmark (not a test) of the service under load, issues 6 and 17: a realtime-paced run at
+10 kHz, (a) with nothing else attached (the control, measured in the same invocation), (b) with
+N WebSocket telemetry clients at 1 kHz (default 50, python3-websockets, spread over --procs
+processes so that the readers keep up) and a REST load at a fixed rate (default 1,000 GET/s of
+/api/v1/table, Debian's wrk with a Lua delay() pacing each connection). Each scenario runs on a
+fresh server so the loop figures of GET /api/v1/table cover that run only. Prints the p99 REST
+latency (wrk's latency distribution), the frames and dropped frames of every reading client,
+and the loop's overruns and wake-up lateness in both scenarios. Issue 17's goals: p99 REST
+< 5 ms, no dropped frame at any client, overruns no higher than the control's.
 
-  SHAKELAB_BIN=build-telem/server/shakelab /usr/bin/python3 tests/bench/bench_server_telemetry.py [--duration 60]
+  /usr/bin/python3 tests/bench/bench_server_telemetry.py [--duration 60] [--clients 50]
+      [--rest-rate 1000] [--procs 2]         (SHAKELAB_BIN=... to choose the binary)
+
+On a 2-core machine the clients and wrk compete with the server for CPU; the script prints the
+load average before and after so that a loaded run can be told apart.
 """
 
 from __future__ import annotations
 
 import argparse
 import asyncio
-import concurrent.futures
+import multiprocessing
+import os
+import re
+import shutil
+import subprocess
 import sys
 import tempfile
-import threading
 import time
 from pathlib import Path
-
-import requests
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "telemetry"))
 from conftest import RUN_SPEC, SMALL_IDENT, Server  # noqa: E402
@@ -37,67 +47,119 @@ def prepare(duration_s: float) -> Server:
     return s
 
 
-def scenario(duration_s: float, clients: int, http_threads: int) -> dict:
+WRK_LUA = """
+wrk.headers["Authorization"] = "Bearer {token}"
+function delay() return {delay_ms} end
+"""
+
+
+def wrk_latency_ms(text: str, pct: str) -> float | None:
+    """The pct line of wrk --latency's distribution ('99%   3.21ms'), in ms."""
+    m = re.search(rf"^\s*{re.escape(pct)}\s+([\d.]+)(us|ms|s)\s*$", text, re.M)
+    if not m:
+        return None
+    return float(m.group(1)) * {"us": 1e-3, "ms": 1.0, "s": 1e3}[m.group(2)]
+
+
+def start_wrk(s: Server, rate: float, connections: int, seconds: float, workdir: Path):
+    """wrk at about `rate` requests/s: each connection waits connections/rate s between
+    requests (wrk's delay(); the achieved rate is what wrk reports)."""
+    lua = workdir / "pace.lua"
+    lua.write_text(WRK_LUA.format(token=s.token, delay_ms=max(0, round(1000 * connections / rate))))
+    return subprocess.Popen(["wrk", "-t1", f"-c{connections}", f"-d{max(1, round(seconds))}s",
+                             "--latency", "--timeout", "5s", "-s", str(lua),
+                             s.url + "/api/v1/table"],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def reader_process(ws_base: str, token: str, clients: int, ready, stop, out):
+    """Runs `clients` Watchers in one asyncio loop; returns (frames, dropped) per client."""
+
+    async def main():
+        watchers = [Watcher(ws_base, token, 1000) for _ in range(clients)]
+        stop_ev = asyncio.Event()
+        tasks = [asyncio.create_task(w.run(stop_ev)) for w in watchers]
+        await asyncio.gather(*(w.connected.wait() for w in watchers))
+        ready.set()
+        await asyncio.to_thread(stop.wait)
+        stop_ev.set()
+        await asyncio.gather(*tasks)
+        return watchers
+
+    watchers = asyncio.run(main())
+    rows = []
+    for w in watchers:
+        frames = [m for _, m in w.parsed() if m.get("type") == "frame"]
+        run_frames = [m for m in frames if isinstance(m.get("job"), dict)
+                      and m["job"].get("type") == "run"]
+        rows.append((len(run_frames), max((m.get("dropped", 0) for m in frames), default=0)))
+    out.put(rows)
+
+
+def scenario(duration_s: float, clients: int, rest_rate: float, procs: int,
+             wrk_connections: int) -> dict:
     s = prepare(duration_s)
+    work = Path(tempfile.mkdtemp(prefix="shakelab-bench-wrk-"))
     try:
         before = s.get("/api/v1/table")["loop"]
-        stop_http = threading.Event()
-        http_count = [0]
-
-        def hammer():
-            sess = requests.Session()
-            sess.headers["Authorization"] = f"Bearer {s.token}"
-            while not stop_http.is_set():
-                r = sess.get(s.url + "/api/v1/table", timeout=10)
-                r.raise_for_status()
-                http_count[0] += 1
-
-        pool = concurrent.futures.ThreadPoolExecutor(max(1, http_threads))
-        futs = [pool.submit(hammer) for _ in range(http_threads)]
-        watchers = [Watcher(s.ws_base, s.token, 1000) for _ in range(clients)]
-
-        async def go():
-            stop = asyncio.Event()
-            tasks = [asyncio.create_task(w.run(stop)) for w in watchers]
-            await asyncio.gather(*(w.connected.wait() for w in watchers))
-            t0 = time.monotonic()
-            run_id = await asyncio.to_thread(s.start_run, s.bench_spec, 1, "realtime")
-            run = await asyncio.to_thread(s.wait, "runs", run_id, duration_s * 5 + 60)
-            wall = time.monotonic() - t0
-            await asyncio.sleep(0.5)
-            stop.set()
-            await asyncio.gather(*tasks)
-            return run, wall
-
-        run, wall = asyncio.run(go())
-        stop_http.set()
-        for f in futs:
-            f.result()
-        pool.shutdown()
+        ctx = multiprocessing.get_context("spawn")
+        stop, out = ctx.Event(), ctx.Queue()
+        readers = []
+        per = [clients // procs + (1 if i < clients % procs else 0) for i in range(procs)]
+        for n in (p for p in per if p > 0):
+            ready = ctx.Event()
+            pr = ctx.Process(target=reader_process,
+                             args=(s.ws_base, s.token, n, ready, stop, out))
+            pr.start()
+            readers.append((pr, ready))
+        for pr, ready in readers:
+            if not ready.wait(60):
+                raise RuntimeError("telemetry readers did not connect")
+        t0 = time.monotonic()
+        run_id = s.start_run(s.bench_spec, 1, "realtime")
+        wrk = start_wrk(s, rest_rate, wrk_connections, duration_s, work) if rest_rate > 0 else None
+        run = s.wait("runs", run_id, duration_s * 5 + 60)
+        wall = time.monotonic() - t0
+        wrk_out = wrk.communicate(timeout=duration_s + 60)[0] if wrk else ""
+        time.sleep(0.5)
+        stop.set()
+        rows = [r for _ in readers for r in out.get(timeout=120)]
+        for pr, _ in readers:
+            pr.join(60)
         after = s.get("/api/v1/table")["loop"]
-        frames = [len(w.job_frames("run", run["id"])) for w in watchers]
-        dropped = [max((m.get("dropped", 0) for _, m in w.parsed() if m.get("type") == "frame"),
-                       default=0) for w in watchers]
+        rps = re.search(r"^Requests/sec:\s+([\d.]+)", wrk_out, re.M)
         return {"status": run["status"], "wall_s": wall, "run_s": run["metrics"]["duration_s"],
                 "lateness_us": after["lateness_us"], "compute_us": after["compute_us"],
                 "overruns": after["overruns"] - before["overruns"],
                 "longest_overrun_burst": after["longest_overrun_burst"],
-                "paced_cycles": after.get("paced_cycles"), "http_requests": http_count[0],
-                "frames_per_client": (min(frames), max(frames)) if frames else None,
-                "client_dropped_max": max(dropped) if dropped else None}
+                "paced_cycles": after.get("paced_cycles"), "clients": rows,
+                "rest_rps": float(rps.group(1)) if rps else None,
+                "rest_p50_ms": wrk_latency_ms(wrk_out, "50%"),
+                "rest_p99_ms": wrk_latency_ms(wrk_out, "99%"),
+                "rest_non2xx": re.findall(r"Non-2xx or 3xx responses: (\d+)", wrk_out),
+                "wrk": wrk_out}
     finally:
         s.stop()
+        shutil.rmtree(work, ignore_errors=True)
 
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--duration", type=float, default=60.0)
-    ap.add_argument("--clients", type=int, default=20)
-    ap.add_argument("--http-threads", type=int, default=4)
+    ap.add_argument("--duration", type=float, default=60.0, help="run length, s (each scenario)")
+    ap.add_argument("--clients", type=int, default=50, help="telemetry readers at 1 kHz")
+    ap.add_argument("--rest-rate", type=float, default=1000.0, help="REST requests/s (wrk)")
+    ap.add_argument("--wrk-connections", type=int, default=10)
+    ap.add_argument("--procs", type=int, default=2, help="processes the readers are spread over")
     a = ap.parse_args()
-    for name, c, h in (("idle", 0, 0), (f"{a.clients} ws clients @1kHz + http x{a.http_threads}",
-                                        a.clients, a.http_threads)):
-        r = scenario(a.duration, c, h)
+    if not shutil.which("wrk"):
+        sys.exit("bench_server_telemetry: wrk is not installed (apt-get install wrk)")
+    print(f"load average before: {os.getloadavg()[0]:.2f}")
+    results = []
+    for name, c, rate in (("control: no clients", 0, 0.0),
+                          (f"{a.clients} ws clients @1kHz + REST {a.rest_rate:g}/s", a.clients,
+                           a.rest_rate)):
+        r = scenario(a.duration, c, rate, max(1, a.procs), a.wrk_connections)
+        results.append(r)
         lat = r["lateness_us"]
         print(f"[{name}] {r['status']} run {r['run_s']:.1f} s in {r['wall_s']:.1f} s wall, "
               f"paced cycles {r['paced_cycles']}")
@@ -106,10 +168,22 @@ def main():
         cu = r["compute_us"]
         print(f"  compute  us: p50 {cu['p50']:.2f}  p99 {cu['p99']:.2f}  p99.9 {cu['p999']:.2f}  "
               f"max {cu['max']:.1f}")
-        print(f"  overruns {r['overruns']}  longest burst {r['longest_overrun_burst']}  "
-              f"http requests {r['http_requests']}  frames/client {r['frames_per_client']}  "
-              f"max client dropped {r['client_dropped_max']}")
+        print(f"  overruns {r['overruns']}  longest burst {r['longest_overrun_burst']}")
+        if rate > 0:
+            print(f"  REST: {r['rest_rps']} req/s achieved, p50 {r['rest_p50_ms']} ms, "
+                  f"p99 {r['rest_p99_ms']} ms, non-2xx {r['rest_non2xx'] or 0}")
+        if c > 0:
+            frames = [f for f, _ in r["clients"]]
+            dropped = [d for _, d in r["clients"]]
+            print(f"  {len(r['clients'])} readers: run frames per client min {min(frames)} max "
+                  f"{max(frames)}; dropped per client {dropped}; clients with drops "
+                  f"{sum(1 for d in dropped if d > 0)}")
         sys.stdout.flush()
+    ctl, loaded = results
+    print(f"overruns: {loaded['overruns']} with clients vs {ctl['overruns']} without "
+          f"(goal: no higher); p99 REST {loaded['rest_p99_ms']} ms (goal < 5 ms); "
+          f"max dropped {max((d for _, d in loaded['clients']), default=0)} (goal 0)")
+    print(f"load average after: {os.getloadavg()[0]:.2f}")
 
 
 if __name__ == "__main__":
