@@ -86,18 +86,21 @@ MemoryEstimate identification_memory(const sysid::IdentificationSettings& s, dou
   const std::size_t n = N + settle;
   Peak p;
   p.e.job_bytes = N * kSetpoint + kRecorded * n * kD;
-  // build_identification_job: the excitation (built block by block) and a zero reference are
-  // alive while the setpoints are made and the job is prepared.
-  p.at("excitation", N * kD + band_random(nb) + nb * kD);
+  // build_identification_job: the excitation (built block by block, two blocks at a time on
+  // two cores) and a zero reference are alive while the setpoints are made and the job is
+  // prepared.
+  p.at("excitation", N * kD + 2 * (band_random(nb) + nb * kD));
   p.at("preparation", 2 * N * kD + p.e.job_bytes);
   p.at("loop", p.e.job_bytes);
   // identification_record copies seven columns while the finished job is still held.
   p.at("recording handover", p.e.job_bytes + kArchived * N * kD);
-  // identify_from_record, block by block: nine working columns, an FFT and three spectra for
-  // the least squares; two spectral accumulators, the force and the regenerated excitation.
-  const std::size_t ls = 9 * nb * kD + fft(nb) + 3 * bins(nb) * kC;
-  const std::size_t spectra = 2 * (2 * bins(nb) * kC + 3 * bins(nb) * kD) + nb * kD +
-                              band_random(nb) + fft(nb) + 10 * bins(nb) * kC;
+  // identify_from_record, block by block on two lanes (two blocks at a time): per lane nine
+  // working columns, an FFT and three spectra for the least squares; two spectral
+  // accumulators, and per lane the force, an FFT and three spectra.
+  const std::size_t ls = 2 * (9 * nb * kD + fft(nb) + 3 * bins(nb) * kC);
+  const std::size_t spectra = 2 * (2 * bins(nb) * kC + 3 * bins(nb) * kD) +
+                              2 * (nb * kD + fft(nb) + 3 * bins(nb) * kC) + band_random(nb) +
+                              fft(nb) + 10 * bins(nb) * kC;
   p.at("post-processing", kArchived * N * kD + std::max(ls, spectra));
   return p.e;
 }

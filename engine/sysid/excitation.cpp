@@ -8,6 +8,7 @@
 #include "engine/signal/random.hpp"
 #include "engine/signal/reference.hpp"
 #include "engine/signal/stats.hpp"
+#include "engine/sysid/two_lanes.hpp"
 
 namespace shakelab::sysid {
 
@@ -113,10 +114,11 @@ std::vector<double> identification_excitation(const IdentificationSettings& s, d
   const std::size_t n = block_samples(s, dt_s);
   std::vector<double> all;
   all.reserve(n * static_cast<std::size_t>(s.blocks));
-  for (int b = 0; b < s.blocks; ++b) {
-    const auto u = excitation_block(s, dt_s, b);
-    all.insert(all.end(), u.begin(), u.end());
-  }
+  // Blocks are independent draws (a seed each): two at a time on two cores, kept in order.
+  std::vector<double> lanes[2];
+  for_each_block_two_lanes(
+      s.blocks, [&](int b, int lane) { lanes[lane] = excitation_block(s, dt_s, b); },
+      [&](int /*b*/, int lane) { all.insert(all.end(), lanes[lane].begin(), lanes[lane].end()); });
   return all;
 }
 

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "engine/signal/fft.hpp"
+#include "engine/sysid/two_lanes.hpp"
 
 namespace shakelab::sysid {
 
@@ -96,6 +97,53 @@ struct Normal {
   }
 };
 
+// One block's signals and the work buffers of its velocity and filters: one lane of
+// for_each_block_two_lanes (its own FFT plan and buffers, nothing shared with the other lane).
+struct BlockSignals {
+  explicit BlockSignals(std::size_t n)
+      : x(n),
+        v(n),
+        dp(n),
+        y(n),
+        a(n),
+        fp(n),
+        u(n),
+        yh(n),
+        buf(n),
+        fft(n),
+        sx(fft.bins()),
+        sa(fft.bins()),
+        spec(fft.bins()) {}
+
+  // Rod velocity of the block at the samples, from x (displacement) and a (acceleration).
+  // Complementary in the frequency domain: j w X below the crossover, A/(j w) above, with
+  // zero-phase weights W = 1/(1+(f/fc)^4) and 1-W. Displacement noise grows with f after
+  // differentiation and accelerometer noise falls as 1/f after integration, so each is used
+  // where it is small. The block's end-to-end displacement line gives the mean velocity.
+  void velocity(double dt, double df, double crossover_hz) {
+    const std::size_t n = x.size();
+    const double x0 = x[0], slope = (x[n - 1] - x[0]) / static_cast<double>(n - 1);
+    for (std::size_t i = 0; i < n; ++i) buf[i] = x[i] - x0 - slope * static_cast<double>(i);
+    fft.forward(buf.data(), sx.data());
+    fft.forward(a.data(), sa.data());
+    spec[0] = 0.0;
+    for (std::size_t k = 1; k < spec.size(); ++k) {
+      const double f = static_cast<double>(k) * df;
+      const std::complex<double> jw(0.0, 2.0 * std::numbers::pi * f);
+      const double r = f / crossover_hz;
+      const double w = 1.0 / (1.0 + r * r * r * r);
+      spec[k] = w * jw * sx[k] + (1.0 - w) * sa[k] / jw;
+    }
+    if (n % 2 == 0) spec[n / 2] = spec[n / 2].real();
+    fft.inverse(spec.data(), v.data());
+    for (double& s : v) s += slope / dt;
+  }
+
+  std::vector<double> x, v, dp, y, a, fp, u, yh, buf;
+  signal::RealFft fft;
+  std::vector<std::complex<double>> sx, sa, spec;
+};
+
 }  // namespace
 
 HydraulicEstimate identify_hydraulics(const IdentificationRecord& rec,
@@ -124,91 +172,83 @@ HydraulicEstimate identify_hydraulics(const IdentificationRecord& rec,
   const bool filter = opt.lowpass_hz > 0.0;
   const int iv_passes = filter ? std::max(0, opt.instrumental_passes) : 0;
 
-  std::vector<double> x(n), v(n), dp(n), y(n), a(n), fp(n), u(n), yh(n), buf(n);
-  signal::RealFft fft(n);
-  std::vector<std::complex<double>> sx(fft.bins()), sa(fft.bins()), spec(fft.bins());
   std::size_t edge = 0;
   if (filter) {
     edge = static_cast<std::size_t>(std::llround(opt.edge_s / dt));
     if (2 * edge + 8 > n) edge = 0;
   }
   const double df = 1.0 / (static_cast<double>(n) * dt);
-
-  // Rod velocity of one block at the samples (x holds the block's displacement, a its
-  // acceleration). Complementary in the frequency domain: j w X below the crossover, A/(j w)
-  // above, with zero-phase weights W = 1/(1+(f/fc)^4) and 1-W. Displacement noise grows with
-  // f after differentiation and accelerometer noise falls as 1/f after integration, so each is
-  // used where it is small. The block's end-to-end displacement line gives the mean velocity.
-  auto velocity = [&]() {
-    const double x0 = x[0], slope = (x[n - 1] - x[0]) / static_cast<double>(n - 1);
-    for (std::size_t i = 0; i < n; ++i) buf[i] = x[i] - x0 - slope * static_cast<double>(i);
-    fft.forward(buf.data(), sx.data());
-    fft.forward(a.data(), sa.data());
-    spec[0] = 0.0;
-    for (std::size_t k = 1; k < spec.size(); ++k) {
-      const double f = static_cast<double>(k) * df;
-      const std::complex<double> jw(0.0, 2.0 * std::numbers::pi * f);
-      const double r = f / opt.velocity_crossover_hz;
-      const double w = 1.0 / (1.0 + r * r * r * r);
-      spec[k] = w * jw * sx[k] + (1.0 - w) * sa[k] / jw;
-    }
-    if (n % 2 == 0) spec[n / 2] = spec[n / 2].real();
-    fft.inverse(spec.data(), v.data());
-    for (double& s : v) s += slope / dt;
-  };
+  // Two lanes of block buffers (two_lanes.hpp): a block's copies, velocity and filters are
+  // independent of the other blocks and run on two cores; the normal equations are summed on
+  // this thread in block order, so the sums are the serial loop's, bit for bit.
+  BlockSignals lanes[2] = {BlockSignals(n), BlockSignals(n)};
 
   Normal<3> row1;
   Normal<2> row2, row3;
   double tau_hat = 0.0, csp_hat = 0.0;
+  std::vector<double> yhat_start(static_cast<std::size_t>(rec.blocks), 0.0);
   for (int pass = 0; pass <= iv_passes; ++pass) {
     const bool iv = pass > 0;
     row1 = {};
     row2 = {};
     row3 = {};
     // Instrument for the spool: its noise-free response to the command under the previous
-    // pass's (tau, C_sp), by the exact zero-order-hold recursion, carried across blocks.
+    // pass's (tau, C_sp), by the exact zero-order-hold recursion, carried across blocks: its
+    // value at each block's start first (the one serial part), then each block from there.
     const double e = iv ? std::exp(-dt / tau_hat) : 0.0;
-    double yhat = 0.0;
-    for (int b = 0; b < rec.blocks; ++b) {
+    if (iv) {
+      double yhat = 0.0;
+      for (int b = 0; b < rec.blocks; ++b) {
+        yhat_start[static_cast<std::size_t>(b)] = yhat;
+        const double* ub = rec.u_v.data() + static_cast<std::size_t>(b) * n;
+        for (std::size_t i = 0; i < n; ++i) yhat = e * yhat + csp_hat * (1.0 - e) * ub[i];
+      }
+    }
+    const auto prepare = [&](int b, int lane) {
+      BlockSignals& w = lanes[lane];
       const std::size_t o = static_cast<std::size_t>(b) * n;
+      double yhat = yhat_start[static_cast<std::size_t>(b)];
       for (std::size_t i = 0; i < n; ++i) {
-        x[i] = rec.x_m[o + i];
-        dp[i] = rec.p1_pa[o + i] - rec.p2_pa[o + i];
-        y[i] = rec.spool_m[o + i];
-        a[i] = rec.a_m_s2[o + i];
-        fp[i] = rec.load_cell_n[o + i];
-        u[i] = rec.u_v[o + i];
-        yh[i] = yhat;
-        if (iv) yhat = e * yhat + csp_hat * (1.0 - e) * u[i];
+        w.x[i] = rec.x_m[o + i];
+        w.dp[i] = rec.p1_pa[o + i] - rec.p2_pa[o + i];
+        w.y[i] = rec.spool_m[o + i];
+        w.a[i] = rec.a_m_s2[o + i];
+        w.fp[i] = rec.load_cell_n[o + i];
+        w.u[i] = rec.u_v[o + i];
+        w.yh[i] = yhat;
+        if (iv) yhat = e * yhat + csp_hat * (1.0 - e) * w.u[i];
       }
       if (opt.velocity == VelocityEstimate::kComplementary) {
-        velocity();
+        w.velocity(dt, df, opt.velocity_crossover_hz);
       } else {
-        for (std::size_t i = 0; i + 1 < n; ++i) v[i] = (x[i + 1] - x[i]) / dt;  // at t_{i+1/2}
+        for (std::size_t i = 0; i + 1 < n; ++i) w.v[i] = (w.x[i + 1] - w.x[i]) / dt;  // t_{i+1/2}
       }
       if (filter) {
-        for (auto* s : {&v, &dp, &y, &a, &fp, &u, &yh}) {
-          if (s == &yh && !iv) continue;
-          lowpass_block(s->data(), n, dt, opt.lowpass_hz, fft, spec, buf);
+        for (auto* sig : {&w.v, &w.dp, &w.y, &w.a, &w.fp, &w.u, &w.yh}) {
+          if (sig == &w.yh && !iv) continue;
+          lowpass_block(sig->data(), n, dt, opt.lowpass_hz, w.fft, w.spec, w.buf);
         }
       }
+    };
+    const auto consume = [&](int /*b*/, int lane) {
+      const BlockSignals& w = lanes[lane];
       const bool v_at_half = opt.velocity == VelocityEstimate::kDifference;
       for (std::size_t i = edge; i + 1 + edge < n; ++i) {
-        const double vm = v_at_half ? v[i] : 0.5 * (v[i] + v[i + 1]);
-        const double am = 0.5 * (a[i] + a[i + 1]);
-        const double dpm = 0.5 * (dp[i] + dp[i + 1]);
-        const double fpm = 0.5 * (fp[i] + fp[i + 1]);
-        const double ddp = (dp[i + 1] - dp[i]) / dt;
-        const double ym = 0.5 * (y[i] + y[i + 1]);
-        const double yhm = 0.5 * (yh[i] + yh[i + 1]);
-        const double dy = (y[i + 1] - y[i]) / dt;
+        const double vm = v_at_half ? w.v[i] : 0.5 * (w.v[i] + w.v[i + 1]);
+        const double am = 0.5 * (w.a[i] + w.a[i + 1]);
+        const double dpm = 0.5 * (w.dp[i] + w.dp[i + 1]);
+        const double fpm = 0.5 * (w.fp[i] + w.fp[i + 1]);
+        const double ddp = (w.dp[i + 1] - w.dp[i]) / dt;
+        const double ym = 0.5 * (w.y[i] + w.y[i + 1]);
+        const double yhm = 0.5 * (w.yh[i] + w.yh[i + 1]);
+        const double dy = (w.y[i + 1] - w.y[i]) / dt;
         // u_i is what acted over the step [t_i, t_i+1], filtered or not. A command held over
         // each step is the sample sequence delayed by dt/2 (the hold's phase): band-limited, its
         // value at the step's middle t_i+1/2, where dy and ym sit, is the filtered u_i. The
         // midpoint (u_i + u_i+1)/2 is that value half a step later, which biased C_sp by +0.7 %
         // and tau by +1.4 % on the paper's noisy identification (+1.7 % and +2.2 % with the
         // shaped drive, whose spool content is higher) and so the FL force gain in 1-10 Hz.
-        const double um = u[i];
+        const double um = w.u[i];
         row1.add(Eigen::Vector3d(vm, dpm, fpm), am);  // Eq 23 row 1
         if (iv) {
           row2.add(Eigen::Vector2d(vm, yhm), Eigen::Vector2d(vm, ym), ddp);  // Eq 23 row 2
@@ -218,7 +258,8 @@ HydraulicEstimate identify_hydraulics(const IdentificationRecord& rec,
           row3.add(Eigen::Vector2d(ym, um), dy);
         }
       }
-    }
+    };
+    for_each_block_two_lanes(rec.blocks, prepare, consume);
     const auto s3 = row3.solve("row 3 (spool)");
     tau_hat = -1.0 / s3.theta(0);
     csp_hat = s3.theta(1) * tau_hat;

@@ -6,9 +6,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "engine/signal/fft.hpp"
 #include "engine/sysid/excitation.hpp"
 #include "engine/sysid/noise_floor.hpp"
 #include "engine/sysid/spectral.hpp"
+#include "engine/sysid/two_lanes.hpp"
 
 namespace shakelab::sysid {
 namespace {
@@ -166,12 +168,34 @@ IdentificationResult identify_from_record(const IdentificationRecord& rec,
 
   const std::size_t n = rec.block_len;
   SpectralAccumulator fa(n, rec.dt_s), ua(n, rec.dt_s);
-  std::vector<double> force(n);
-  for (int b = 0; b < rec.blocks; ++b) {
-    const std::size_t o = static_cast<std::size_t>(b) * n;
-    for (std::size_t i = 0; i < n; ++i) force[i] = aw * (rec.p1_pa[o + i] - rec.p2_pa[o + i]);
-    fa.add_block(force.data(), rec.a_m_s2.data() + o);
-    ua.add_block(rec.u_v.data() + o, rec.a_m_s2.data() + o);
+  {
+    // The blocks' transforms on two lanes (two_lanes.hpp); the sums in block order here, as
+    // add_block() would make them. The acceleration's transform serves both accumulators.
+    struct Lane {
+      explicit Lane(std::size_t len)
+          : force(len), fft(len), f(fft.bins()), a(fft.bins()), u(fft.bins()) {}
+      std::vector<double> force;
+      signal::RealFft fft;
+      std::vector<std::complex<double>> f, a, u;
+    };
+    Lane lanes[2] = {Lane(n), Lane(n)};
+    for_each_block_two_lanes(
+        rec.blocks,
+        [&](int b, int lane) {
+          Lane& l = lanes[lane];
+          const std::size_t o = static_cast<std::size_t>(b) * n;
+          for (std::size_t i = 0; i < n; ++i) {
+            l.force[i] = aw * (rec.p1_pa[o + i] - rec.p2_pa[o + i]);
+          }
+          l.fft.forward(l.force.data(), l.f.data());
+          l.fft.forward(rec.a_m_s2.data() + o, l.a.data());
+          l.fft.forward(rec.u_v.data() + o, l.u.data());
+        },
+        [&](int /*b*/, int lane) {
+          const Lane& l = lanes[lane];
+          fa.add_spectra(l.f.data(), l.a.data());
+          ua.add_spectra(l.u.data(), l.a.data());
+        });
   }
   const CrossSpectra sfa = fa.result(), sua = ua.result();
   const double df = sfa.df_hz;
@@ -307,16 +331,20 @@ IdentificationRecord record_identification(io::Plant& plant,
     rec.rest.spool_m[i] = m.spool_m;
     plant.advance();
   }
+  // Each block's excitation is drawn on a second core while the plant plays the one before.
+  std::vector<double> lanes[2];
   std::size_t idx = 0;
-  for (int b = 0; b < settings.blocks; ++b) {
-    const std::vector<double> u = excitation_block(settings, dt, b);
-    for (std::size_t i = 0; i < n; ++i, ++idx) {
-      const io::Measurements m = plant.read();
-      plant.write(u[i]);
-      rec.store(idx, u[i], m);
-      plant.advance();
-    }
-  }
+  for_each_block_two_lanes(
+      settings.blocks, [&](int b, int lane) { lanes[lane] = excitation_block(settings, dt, b); },
+      [&](int /*b*/, int lane) {
+        const std::vector<double>& u = lanes[lane];
+        for (std::size_t i = 0; i < n; ++i, ++idx) {
+          const io::Measurements m = plant.read();
+          plant.write(u[i]);
+          rec.store(idx, u[i], m);
+          plant.advance();
+        }
+      });
   return rec;
 }
 

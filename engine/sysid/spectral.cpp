@@ -25,10 +25,15 @@ SpectralAccumulator::SpectralAccumulator(std::size_t block_len, double dt_s)
 void SpectralAccumulator::add_block(const double* x, const double* y) noexcept {
   fft_.forward(x, x_.data());
   fft_.forward(y, y_.data());
-  for (std::size_t k = 0; k < x_.size(); ++k) {
-    sxx_[k] += std::norm(x_[k]);
-    syy_[k] += std::norm(y_[k]);
-    sxy_[k] += std::conj(x_[k]) * y_[k];
+  add_spectra(x_.data(), y_.data());
+}
+
+void SpectralAccumulator::add_spectra(const std::complex<double>* x,
+                                      const std::complex<double>* y) noexcept {
+  for (std::size_t k = 0; k < sxx_.size(); ++k) {
+    sxx_[k] += std::norm(x[k]);
+    syy_[k] += std::norm(y[k]);
+    sxy_[k] += std::conj(x[k]) * y[k];
   }
   ++blocks_;
 }

@@ -34,6 +34,12 @@ class SpectralAccumulator {
   SpectralAccumulator(std::size_t block_len, double dt_s);
   /// Adds one block: x and y each hold block_len() samples. Allocation-free.
   void add_block(const double* x, const double* y) noexcept;
+  /// Adds one block given by its spectra (block_len()/2 + 1 bins of RealFft::forward of x and
+  /// of y): add_block() without the transforms, for callers that take them on other threads
+  /// or share one transform between two accumulators. Same sums, bit for bit. Allocation-free.
+  void add_spectra(const std::complex<double>* x, const std::complex<double>* y) noexcept;
+  /// Number of bins, block_len()/2 + 1.
+  [[nodiscard]] std::size_t bins() const noexcept { return sxx_.size(); }
   [[nodiscard]] std::size_t block_len() const noexcept { return n_; }
   /// The linear averages so far (throws std::logic_error if no block was added).
   [[nodiscard]] CrossSpectra result() const;
