@@ -93,7 +93,7 @@ enum class StopMode : std::uint8_t {
   kNoAcceleration,  ///< a failed: pressures stand in for it (a = Aw (P1 - P2) / M)
   kNoPosition,      ///< x failed: velocity from a alone, no position loop, then null
   kNull,            ///< nothing left to close a loop on (x and a lost, the I/O link lost):
-                    ///< the last command ramped to null
+                    ///< the valve ramped to null from where its spool is
 };
 [[nodiscard]] const char* to_string(StopMode m) noexcept;
 
