@@ -101,7 +101,7 @@ json to_json(const rt::LoopStatsSnapshot& l) {
 }
 
 json to_json(const TableView& t) {
-  json j = {{"state", t.state}, {"plant", t.plant}, {"pace", t.pace}};
+  json j = {{"state", t.state}, {"plant", t.plant}, {"pace", rt::to_string(t.pace)}};
   if (t.current_job) {
     j["current_job"] = {{"type", rt::to_string(t.current_job->job.kind)},
                         {"id", t.current_job->job.id},

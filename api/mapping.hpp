@@ -19,6 +19,7 @@
 #include "engine/rt/interlocks.hpp"
 #include "engine/rt/job.hpp"
 #include "engine/rt/loop_stats.hpp"
+#include "engine/rt/pacing.hpp"
 #include "engine/sysid/identification_result.hpp"
 
 namespace shakelab::api {
@@ -63,7 +64,7 @@ struct CurrentJobView {
 struct TableView {
   std::string state = "idle";  ///< idle | identifying | running | fault
   std::string plant = "simulated";
-  std::string pace = "fast";
+  rt::Pacing pace = rt::Pacing::kFast;
   std::optional<CurrentJobView> current_job;
   std::optional<std::int64_t> approved_identification_id;
   std::optional<FaultView> fault;

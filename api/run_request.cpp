@@ -2,25 +2,19 @@
 
 #include <stdexcept>
 
+#include "api/enum_json.hpp"
 #include "api/json_body.hpp"
 #include "api/problem.hpp"
+#include "engine/enum_tables.hpp"
 
 namespace shakelab::api {
 
 using nlohmann::json;
 
-const char* to_string(Pace pace) { return pace == Pace::kFast ? "fast" : "realtime"; }
-
-Pace pace_from_string(const std::string& text) {
-  if (text == "fast") return Pace::kFast;
-  if (text == "realtime") return Pace::kRealtime;
-  throw std::invalid_argument("pace '" + text + "': expected fast or realtime");
-}
-
 RunRequest parse_run_request(const json& body) {
   if (!body.is_object()) throw validation("/", "the run request must be a JSON object");
-  reject_unknown_keys(body, "",
-                      {"spec_id", "identification_id", "simulation", "pace", "level_db", "pre_runs"});
+  reject_unknown_keys(
+      body, "", {"spec_id", "identification_id", "simulation", "pace", "level_db", "pre_runs"});
   RunRequest r;
   r.spec_id = require<std::int64_t>(body, "/spec_id");
   if (r.spec_id < 1) {
@@ -33,9 +27,7 @@ RunRequest parse_run_request(const json& body) {
         "/identification_id = " + std::to_string(*r.identification_id) + " must be >= 1");
   }
   if (!absent(body, "/simulation")) r.simulation = parse_simulation(body, "/simulation");
-  if (!absent(body, "/pace")) {
-    r.pace = pace_from_string(one_of(body, "/pace", {"fast", "realtime"}, "fast"));
-  }
+  r.pace = optional_enum<rt::Pacing>(body, "/pace");
   r.level_db = optional<double>(body, "/level_db");
   if (const auto* pr = find(body, "/pre_runs"); pr) {
     if (!pr->is_array())
@@ -69,7 +61,7 @@ json to_json(const RunRequest& r) {
   return {{"spec_id", r.spec_id},
           {"identification_id", r.identification_id ? json(*r.identification_id) : json()},
           {"simulation", r.simulation ? to_json(*r.simulation) : json()},
-          {"pace", r.pace ? json(to_string(*r.pace)) : json()},
+          {"pace", r.pace ? json(rt::to_string(*r.pace)) : json()},
           {"level_db", r.level_db ? json(*r.level_db) : json()},
           {"pre_runs", [&] {
              json a = json::array();

@@ -7,16 +7,15 @@
 #include <nlohmann/json.hpp>
 
 #include "api/identification_request.hpp"
+#include "engine/rt/pacing.hpp"
 
 namespace shakelab::api {
-
-enum class Pace { kFast, kRealtime };
 
 struct RunRequest {
   std::int64_t spec_id = 0;
   std::optional<std::int64_t> identification_id;  ///< absent = the approved one
   std::optional<SimulationOptions> simulation;    ///< present -> 409 on a hardware plant
-  std::optional<Pace> pace;                       ///< absent = the server's configured pace
+  std::optional<rt::Pacing> pace;                 ///< absent = the server's configured pace
   /// Level of this run, dB (absent = the spec's level_db), in [kMinRunLevelDb, kMaxRunLevelDb].
   std::optional<double> level_db;
   /// Levels (dB) of the low-level pre-runs that refine an FL drive before this run, in order
@@ -35,9 +34,5 @@ inline constexpr double kMaxRunLevelDb = 12.0;
 
 /// Normalised request (simulation/pace/identification_id null when not given).
 [[nodiscard]] nlohmann::json to_json(const RunRequest& request);
-
-[[nodiscard]] const char* to_string(Pace pace);
-/// "fast" | "realtime" -> Pace; std::invalid_argument otherwise (config and CLI use it).
-[[nodiscard]] Pace pace_from_string(const std::string& text);
 
 }  // namespace shakelab::api

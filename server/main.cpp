@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
+#include "engine/enum_tables.hpp"
 #include "server/app/commands.hpp"
 
 int main(int argc, char** argv) {
@@ -44,7 +45,11 @@ int main(int argc, char** argv) {
                 "text | json (one JSON object per line, for log collectors)")
       ->check(CLI::IsMember({"text", "json"}));
   s->add_option("--pace", serve.pace, "fast (simulated time only) | realtime (10 kHz wall clock)")
-      ->check(CLI::IsMember({"fast", "realtime"}));
+      ->check(CLI::IsMember([] {
+        std::vector<std::string> names;
+        for (const auto& n : shakelab::rt::kPacingNames) names.emplace_back(n.name);
+        return names;
+      }()));
   s->add_option("--archive", serve.archive,
                 "Archive URL: sqlite:///PATH (default DATA_DIR/shakelab.db) or "
                 "postgresql://USER@HOST:PORT/DB, password from PGPASSFILE or ~/.pgpass");

@@ -25,7 +25,7 @@ PlantParts make_plant(const Config& config) {
 
 rt::LoopConfig loop_config(const Config& config) {
   rt::LoopConfig lc;
-  lc.pacing = config.server.pace == "realtime" ? rt::Pacing::kRealtime : rt::Pacing::kFast;
+  lc.pacing = config.server.pace;
   lc.telemetry_capacity = 1u << 15;  // 3.3 s at 10 kHz
   // The idle hold is the stop's valve law: it needs this table's valve limit and plant model,
   // the data sheet's figures a job without an identification uses too, not the defaults.

@@ -11,6 +11,7 @@
 #include <boost/asio/ip/address.hpp>
 #include <boost/asio/signal_set.hpp>
 
+#include "engine/enum_tables.hpp"
 #include "server/app/commands.hpp"
 #include "server/app/logging.hpp"
 #include "server/app/service.hpp"
@@ -41,7 +42,12 @@ int run_serve(const ServeOptions& o) {
   if (o.port) cfg.server.port = *o.port;
   if (o.log_level) cfg.server.log_level = *o.log_level;
   if (o.log_format) cfg.server.log_format = *o.log_format;
-  if (o.pace) cfg.server.pace = *o.pace;
+  if (o.pace) {
+    // main() checked the name against rt::Pacing's table; a caller that did not is told.
+    const auto pace = enum_from_name<rt::Pacing>(*o.pace);
+    if (!pace) throw std::runtime_error("--pace: expected fast or realtime, got " + *o.pace);
+    cfg.server.pace = *pace;
+  }
   if (o.archive) cfg.server.archive = *o.archive;
   if (o.table_name) {
     storage::validate_table_name(*o.table_name);
@@ -68,7 +74,7 @@ int run_serve(const ServeOptions& o) {
   spdlog::info("shakelab {} config={} listening on http://{}:{} database={} plant={} pace={}",
                SHAKELAB_VERSION, cfg.source_file.empty() ? "(defaults)" : cfg.source_file,
                cfg.server.bind, port, service.database_path(), service.plant_kind(),
-               cfg.server.pace);
+               rt::to_string(cfg.server.pace));
   // What a new user needs next: where to point a client and the token that lets them in. In
   // JSON log mode stdout carries only JSON lines, so the same goes to the log instead.
   const auto token_file = std::filesystem::absolute(cfg.server.data_dir) / "engineer.token";

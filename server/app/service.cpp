@@ -17,14 +17,14 @@
 #include "api/query.hpp"
 #include "api/utf8.hpp"
 #include "server/app/plant_factory.hpp"
+#include "server/auth/token_admin.hpp"
+#include "server/auth/tokens.hpp"
 #include "server/http/listener.hpp"
 #include "server/http/request_metrics.hpp"
 #include "server/http/router.hpp"
 #include "server/http/routes.hpp"
 #include "server/http/static_files.hpp"
 #include "server/lab/lab.hpp"
-#include "server/auth/token_admin.hpp"
-#include "server/auth/tokens.hpp"
 #include "server/telemetry/hub.hpp"
 #include "server/telemetry/websocket_session.hpp"
 #include "storage/archive.hpp"
@@ -237,8 +237,7 @@ void Service::Impl::upgrade(boost::beast::tcp_stream&& stream, http::Request&& r
     session->hold(std::move(ticket));
     session->start(std::move(req));
     // The new client learns the table's state at once.
-    session->send_message(std::make_shared<const std::string>(
-        lab->state_message()));
+    session->send_message(std::make_shared<const std::string>(lab->state_message()));
   } catch (const api::ApiError& e) {
     const auto& p = e.problem();
     refuse(static_cast<unsigned>(p.status), p.type.substr(api::kProblemTypeBase.size()), p.title,
@@ -315,7 +314,7 @@ void Service::start(StartMode mode) {
   if (mode == StartMode::kInProcess) return;
 
   const auto priv = m.lab->start();
-  if (m.cfg.server.pace == "realtime") {
+  if (m.cfg.server.pace == rt::Pacing::kRealtime) {
     if (!priv.sched_fifo)
       spdlog::warn(
           "realtime pacing without SCHED_FIFO (errno {}): expect wake-up jitter; run with "

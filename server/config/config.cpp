@@ -153,8 +153,6 @@ void read_server(Section s, ServerSettings& c) {
     s.fail(s.name("job_memory_budget_bytes"), "must be at least 16 MiB (16777216)");
 
   if (c.port < 0 || c.port > 65535) s.fail(s.name("port"), "must be 0..65535");
-  if (!enum_from_name<rt::Pacing>(c.pace))
-    s.fail(s.name("pace"), "expected " + choices<rt::Pacing>() + ", got \"" + c.pace + "\"");
   static const std::set<std::string> levels{"trace", "debug", "info", "warn", "error", "off"};
   if (!levels.count(c.log_level)) s.fail(s.name("log_level"), "unknown level " + c.log_level);
   if (c.log_format != "text" && c.log_format != "json")

@@ -8,6 +8,7 @@
 #include "engine/control/controller_config.hpp"
 #include "engine/plant/plant_params.hpp"
 #include "engine/rt/interlocks.hpp"
+#include "engine/rt/pacing.hpp"
 #include "engine/sysid/identification_result.hpp"
 #include "server/config/io_config.hpp"
 
@@ -21,8 +22,8 @@ struct ServerSettings {
   /// postgresql://USER@HOST:PORT/DB (password from PGPASSFILE / ~/.pgpass, never here).
   std::string archive;
   std::string log_level = "info";
-  std::string log_format = "text";  ///< text | json (one object per line)
-  std::string pace = "fast";        ///< fast | realtime
+  std::string log_format = "text";      ///< text | json (one object per line)
+  rt::Pacing pace = rt::Pacing::kFast;  ///< "fast" | "realtime" (rt::Pacing's name table)
   std::size_t body_limit_bytes = 32u << 20;
   double request_timeout_s = 30.0;
   /// Origins a browser may open the telemetry WebSocket from. "self" is the server's own

@@ -35,8 +35,8 @@ io::UdpPlantConfig udp_plant_config(const Config& c) {
   p.channels = channel_map(c);
   p.dt_s = c.plant.dt_s;
   p.valve_limit_v = c.plant.hydraulic.valve_input_limit_v;
-  p.mode = c.server.pace == "realtime" ? io::proto::SessionMode::kRealtime
-                                       : io::proto::SessionMode::kLockstep;
+  p.mode = c.server.pace == rt::Pacing::kRealtime ? io::proto::SessionMode::kRealtime
+                                                  : io::proto::SessionMode::kLockstep;
   p.unit_id = u.unit_id;
   p.max_missed = u.max_missed;
   p.reply_timeout_s = u.reply_timeout_us * 1e-6;

@@ -177,8 +177,7 @@ JobEnd JobWork::run(std::int64_t id, JobControl& control) {
   if (spec.controller.config.kind == control::ControllerKind::kOpenLoop)
     in.fade_in_s = in.fade_out_s = 0.0;  // a drive file is played as is
   std::optional<rt::Pacing> pacing;
-  if (rq.pace)
-    pacing = *rq.pace == api::Pace::kRealtime ? rt::Pacing::kRealtime : rt::Pacing::kFast;
+  if (rq.pace) pacing = *rq.pace;
   const io::NoiseSettings noise{rq.simulation && rq.simulation->noise,
                                 rq.simulation ? rq.simulation->seed : 1};
   auto plan = jobs::plan_run(std::move(in), static_cast<std::uint64_t>(id));

@@ -159,10 +159,11 @@ json Lab::start_run(const json& body, const http::Caller& who) {
                        cfg_.plant.dt_s, settle_cycles(cfg_)),
       cfg_.server.job_memory_budget_bytes, "/spec_id", "a run of this spec");
   check_simulation_allowed(rq.simulation.has_value());
-  if (rq.pace == api::Pace::kFast && !plant_.supports_fast_pacing())
-    throw api::conflict(std::string("the plant is ") + plant_kind() +
-                        " in realtime sessions: a fast-paced run needs simulated time (the "
-                        "simulator, or an emulator in lockstep: start the server with --pace fast)");
+  if (rq.pace == rt::Pacing::kFast && !plant_.supports_fast_pacing())
+    throw api::conflict(
+        std::string("the plant is ") + plant_kind() +
+        " in realtime sessions: a fast-paced run needs simulated time (the "
+        "simulator, or an emulator in lockstep: start the server with --pace fast)");
   const bool needs_ident = spec.controller.config.kind != control::ControllerKind::kOpenLoop;
   if (rq.level_db && spec.reference) {
     // The run's own level: the reference (conditioned for the spec's level, as every run of

@@ -24,8 +24,8 @@ class Views {
     const JobScheduler& scheduler;
     const rt::Loop& loop;
     const IdentificationCache& identifications;
-    std::string plant_kind;  ///< "simulated" | "udp"
-    std::string pace;        ///< the server's configured pace
+    std::string plant_kind;               ///< "simulated" | "udp"
+    rt::Pacing pace = rt::Pacing::kFast;  ///< the server's configured pace
     double dt_s = 1e-4;
     const io::LinkMonitor* link = nullptr;  ///< a plant with an I/O link: loop.io, shakelab_io_*
   };

@@ -22,7 +22,7 @@ TEST(RunRequest, MinimalAndFull) {
   ASSERT_TRUE(b.simulation);
   EXPECT_TRUE(b.simulation->noise);
   EXPECT_EQ(b.simulation->seed, 5u);
-  EXPECT_EQ(*b.pace, Pace::kRealtime);
+  EXPECT_EQ(*b.pace, rt::Pacing::kRealtime);
   EXPECT_EQ(to_json(parse_run_request(to_json(b))), to_json(b));
   // An empty simulation block still counts as given (409 on hardware).
   EXPECT_TRUE(parse_run_request(json::parse(R"({"spec_id": 1, "simulation": {}})")).simulation);
@@ -39,6 +39,8 @@ TEST(RunRequest, InvalidFieldsAreNamed) {
       {R"({"spec_id": 1.5})", "/spec_id"},
       {R"({"spec_id": 1, "identification_id": -1})", "/identification_id"},
       {R"({"spec_id": 1, "pace": "slow"})", "/pace"},
+      {R"({"spec_id": 1, "pace": "Fast"})", "/pace"},  // rt::Pacing's names, exactly
+      {R"({"spec_id": 1, "pace": 1})", "/pace"},
       {R"({"spec_id": 1, "simulation": {"seed": "x"}})", "/simulation/seed"},
       {R"({"spec_id": 1, "level_db": 13})", "/level_db"},  // a run's own level: [-40, 12]
       {R"({"spec_id": 1, "level_db": "0"})", "/level_db"},
@@ -48,7 +50,6 @@ TEST(RunRequest, InvalidFieldsAreNamed) {
     SCOPED_TRACE(c.body);
     EXPECT_API_ERROR(parse_run_request(json::parse(c.body)), 422, c.field);
   }
-  EXPECT_THROW((void)pace_from_string("Fast"), std::invalid_argument);
 }
 
 }  // namespace
