@@ -192,7 +192,7 @@ void JobScheduler::run_one(const JobTicket& t) {
       spdlog::error("archiving the failure of {} {} failed: {}", rt::to_string(t.kind), t.id,
                     e2.what());
     }
-    end.status = "failed";
+    end.status = storage::RunStatus::kFailed;
   }
   // The loop enters fault only through a tripped job, which is back by now: if the work could
   // not say why (it failed after the trip), the table is in fault all the same.
@@ -203,13 +203,14 @@ void JobScheduler::run_one(const JobTicket& t) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   if (end.fault)
     spdlog::warn("job end: {} {} {} after {:.3f} s wall; interlock {}: {}", rt::to_string(t.kind),
-                 t.id, end.status, wall_s, end.fault->reason, end.fault->detail);
+                 t.id, storage::to_string(end.status), wall_s, end.fault->reason,
+                 end.fault->detail);
   else
-    spdlog::info("job end: {} {} {} after {:.3f} s wall", rt::to_string(t.kind), t.id, end.status,
-                 wall_s);
+    spdlog::info("job end: {} {} {} after {:.3f} s wall", rt::to_string(t.kind), t.id,
+                 storage::to_string(end.status), wall_s);
   std::lock_guard lk(mu_);
   if (end.fault) fault_ = end.fault;
-  counts_[std::string(rt::to_string(t.kind)) + "|" + end.status]++;
+  counts_[{t.kind, end.status}]++;
 }
 
 // ------------------------------------------------------------------------------ status
@@ -261,7 +262,7 @@ TableStatus JobScheduler::status() const {
   return s;
 }
 
-std::map<std::string, std::uint64_t> JobScheduler::job_counts() const {
+JobScheduler::JobCounts JobScheduler::job_counts() const {
   std::lock_guard lk(mu_);
   return counts_;
 }

@@ -15,10 +15,12 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 
 #include "engine/jobs/executor.hpp"
 #include "engine/rt/job.hpp"
 #include "engine/rt/loop.hpp"
+#include "storage/records.hpp"
 
 namespace shakelab::server::lab {
 
@@ -42,7 +44,10 @@ struct Fault {
 
 /// What a job's work reports back to the scheduler when it returns.
 struct JobEnd {
-  std::string status;          ///< archive status for the counters: completed, aborted, ...
+  /// The archive status the job ended in, for the log and the counters: completed, aborted,
+  /// failed or interrupted (an identification's ends have the same values and names; a test
+  /// ties storage's two tables).
+  storage::RunStatus status = storage::RunStatus::kFailed;
   std::optional<Fault> fault;  ///< a trip that leaves the table in fault
 };
 
@@ -127,8 +132,9 @@ class JobScheduler {
   [[nodiscard]] std::optional<JobTicket> current_job() const;
   /// Progress of `t` (0 unless it is the current job).
   [[nodiscard]] double progress_of(const JobTicket& t) const;
-  /// Finished jobs by kind and archive status ("run|completed" -> n), for /metrics.
-  [[nodiscard]] std::map<std::string, std::uint64_t> job_counts() const;
+  /// Finished jobs by kind and archive status ({run, completed} -> n), for /metrics.
+  using JobCounts = std::map<std::pair<rt::JobKind, storage::RunStatus>, std::uint64_t>;
+  [[nodiscard]] JobCounts job_counts() const;
 
  private:
   class Control;
@@ -142,7 +148,7 @@ class JobScheduler {
   Fail fail_;
   Changed changed_;
 
-  mutable std::mutex mu_;  // guards the fields below only
+  mutable std::mutex mu_;            // guards the fields below only
   std::condition_variable cv_;       // worker: a job was queued, or stop
   std::condition_variable left_cv_;  // admission: the worker let go of a finishing job
   std::deque<JobTicket> queue_;
@@ -155,7 +161,7 @@ class JobScheduler {
   double progress_base_ = 0.0;          // fraction done before the pass now on the loop
   double progress_span_ = 1.0;          // share of the whole each pass takes
   mutable double progress_high_ = 0.0;  // highest progress reported for the current job
-  std::map<std::string, std::uint64_t> counts_;
+  JobCounts counts_;
   std::thread worker_;
 };
 

@@ -98,7 +98,7 @@ jobs::PassHooks JobWork::hooks(JobControl& control, io::NoiseSettings noise,
 
 JobEnd JobWork::identification(std::int64_t id, JobControl& control) {
   auto rec = archive_.identifications().get(id);
-  if (!rec) return {"failed", std::nullopt};
+  if (!rec) return {storage::RunStatus::kFailed, std::nullopt};
   const auto req = api::parse_identification_request(json::parse(rec->request), cfg_.identification,
                                                      identification_limits(cfg_));
   writer_.identification_running(id);
@@ -129,7 +129,10 @@ JobEnd JobWork::identification(std::int64_t id, JobControl& control) {
                                  interrupted  ? IdentificationStatus::kInterrupted
                                  : by_command ? IdentificationStatus::kAborted
                                               : IdentificationStatus::kFailed);
-    return {interrupted ? "interrupted" : by_command ? "aborted" : "failed", fault};
+    return {interrupted  ? storage::RunStatus::kInterrupted
+            : by_command ? storage::RunStatus::kAborted
+                         : storage::RunStatus::kFailed,
+            fault};
   }
   control.finishing(std::nullopt);
   writer_.identification_completed(id, *result);
@@ -137,12 +140,12 @@ JobEnd JobWork::identification(std::int64_t id, JobControl& control) {
   spdlog::info("identification {} completed: min coherence {:.3f} in {}-{} Hz", id,
                result->quality.min_coherence_in_band, result->quality.band_lo_hz,
                result->quality.band_hi_hz);
-  return {"completed", std::nullopt};
+  return {storage::RunStatus::kCompleted, std::nullopt};
 }
 
 JobEnd JobWork::run(std::int64_t id, JobControl& control) {
   auto rec = archive_.runs().get(id);
-  if (!rec) return {"failed", std::nullopt};
+  if (!rec) return {storage::RunStatus::kFailed, std::nullopt};
   const auto srec = archive_.specs().get(rec->spec_id);
   if (!srec) throw api::not_found("spec " + std::to_string(rec->spec_id) + " does not exist");
   const auto spec = api::parse_spec(json::parse(srec->document), spec_limits(cfg_));
@@ -156,11 +159,11 @@ JobEnd JobWork::run(std::int64_t id, JobControl& control) {
       const std::string why = "the server shut down before the run started";
       writer_.run_failed(id, why, true);
       for (const auto& p : pre) writer_.run_failed(p.id, why, true);
-      return {"interrupted", std::nullopt};
+      return {storage::RunStatus::kInterrupted, std::nullopt};
     }
     writer_.run_aborted_before_start(id);
     for (const auto& p : pre) writer_.run_aborted_before_start(p.id);
-    return {"aborted", std::nullopt};
+    return {storage::RunStatus::kAborted, std::nullopt};
   }
   writer_.run_running(id);
 
@@ -210,7 +213,7 @@ JobEnd JobWork::run(std::int64_t id, JobControl& control) {
   const auto status = writer_.run_finished(id, done, metrics, dt, interrupted);
   spdlog::info("run {} {}: rms error {:.4f} m/s^2 over {:.2f} s", id, storage::to_string(status),
                m.accel_error_rms_m_s2, m.duration_s);
-  return {std::string(storage::to_string(status)), fault};
+  return {status, fault};
 }
 
 }  // namespace shakelab::server::lab

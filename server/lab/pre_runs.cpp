@@ -146,9 +146,9 @@ std::optional<JobEnd> JobWork::pre_runs(const PreRunContext& c, jobs::RunInputs&
       api::never_passes(parent, why);
       control.finishing(fault);
       writer_.run_unplayed(c.run_id, end, why, parent);
-      return JobEnd{end == ArchiveWriter::Unplayed::kInterrupted ? "interrupted"
-                    : stopped                                    ? "aborted"
-                                                                 : "failed",
+      return JobEnd{end == ArchiveWriter::Unplayed::kInterrupted ? storage::RunStatus::kInterrupted
+                    : stopped                                    ? storage::RunStatus::kAborted
+                                                                 : storage::RunStatus::kFailed,
                     fault};
     }
   }

@@ -217,12 +217,9 @@ std::string Views::metrics_text() const {
        {TableState::kIdle, TableState::kIdentifying, TableState::kRunning, TableState::kFault})
     p.sample("shakelab_table_state", {{"state", to_string(n)}}, st == n ? 1 : 0);
   p.family("shakelab_jobs_total", "counter");
-  for (const auto& [k, v] : s_.scheduler.job_counts()) {
-    const std::string_view key = k;
-    const auto bar = key.find('|');
-    p.sample("shakelab_jobs_total", {{"type", key.substr(0, bar)}, {"state", key.substr(bar + 1)}},
-             v);
-  }
+  for (const auto& [k, v] : s_.scheduler.job_counts())
+    p.sample("shakelab_jobs_total",
+             {{"type", rt::to_string(k.first)}, {"state", storage::to_string(k.second)}}, v);
   return p.str();
 }
 

@@ -57,7 +57,7 @@ struct ScriptedWork {
   bool release = false;
   bool saw_abort = false;
   int started = 0;
-  lab::JobEnd end{"completed", std::nullopt};
+  lab::JobEnd end{storage::RunStatus::kCompleted, std::nullopt};
   bool throws = false;
 
   lab::JobEnd operator()(const JobTicket&, lab::JobControl& c) {
@@ -112,7 +112,7 @@ TEST(JobScheduler, OneJobAtATimeAndARefusedAdmissionChangesNothing) {
   EXPECT_EQ(r.s.current_job(), (JobTicket{rt::JobKind::kRun, 7}));
   r.work.go();
   ASSERT_TRUE(eventually([&] { return r.idle(); }));
-  EXPECT_EQ(r.s.job_counts().at("run|completed"), 1u);
+  EXPECT_EQ(r.s.job_counts().at({rt::JobKind::kRun, storage::RunStatus::kCompleted}), 1u);
   EXPECT_GE(r.changes.load(), 3);  // queued, started, finished
 }
 
@@ -125,7 +125,9 @@ TEST(JobScheduler, AReservationHoldsOffOthersUntilCommittedOrDropped) {
   EXPECT_TRUE(r.idle());
   r.work.go();
   r.s.admit(rt::JobKind::kRun).commit(1);
-  ASSERT_TRUE(eventually([&] { return r.s.job_counts().count("run|completed") == 1; }));
+  ASSERT_TRUE(eventually([&] {
+    return r.s.job_counts().count({rt::JobKind::kRun, storage::RunStatus::kCompleted}) == 1;
+  }));
 }
 
 TEST(JobScheduler, AbortReachesTheCurrentJobOnlyAndPassesShareTheProgress) {
@@ -145,7 +147,8 @@ TEST(JobScheduler, AbortReachesTheCurrentJobOnlyAndPassesShareTheProgress) {
 
 TEST(JobScheduler, AFaultRefusesJobsUntilReset) {
   SchedulerRig r;
-  r.work.end = {"aborted", lab::Fault{"stroke", "stroke: value 0.15, limit 0.14", "now"}};
+  r.work.end = {storage::RunStatus::kAborted,
+                lab::Fault{"stroke", "stroke: value 0.15, limit 0.14", "now"}};
   r.work.go();
   EXPECT_EQ(status_of([&] { r.s.reset_fault(); }), 409);  // not in fault
   r.s.admit(rt::JobKind::kRun).commit(1);
@@ -156,7 +159,7 @@ TEST(JobScheduler, AFaultRefusesJobsUntilReset) {
   r.s.reset_fault();
   EXPECT_EQ(r.s.state(), lab::TableState::kIdle);
   EXPECT_FALSE(r.s.status().fault);
-  EXPECT_EQ(r.s.job_counts().at("run|aborted"), 1u);
+  EXPECT_EQ(r.s.job_counts().at({rt::JobKind::kRun, storage::RunStatus::kAborted}), 1u);
 }
 
 TEST(JobScheduler, AThrowingJobIsArchivedAsFailedAndFreesTheTable) {
@@ -164,7 +167,9 @@ TEST(JobScheduler, AThrowingJobIsArchivedAsFailedAndFreesTheTable) {
   r.work.throws = true;
   r.work.go();
   r.s.admit(rt::JobKind::kIdentification).commit(2);
-  ASSERT_TRUE(eventually([&] { return r.s.job_counts().count("identification|failed") == 1; }));
+  ASSERT_TRUE(eventually([&] {
+    return r.s.job_counts().count({rt::JobKind::kIdentification, storage::RunStatus::kFailed}) == 1;
+  }));
   ASSERT_TRUE(eventually([&] { return r.idle(); }));
   ASSERT_EQ(r.failures.size(), 1u);
   EXPECT_EQ(r.failures[0], "post-processing failed");
