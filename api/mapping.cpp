@@ -118,16 +118,6 @@ json to_json(const TableView& t) {
   return j;
 }
 
-json to_json(const SpecView& s, bool bulky) {
-  return {{"id", s.id},
-          {"status", "created"},
-          {"name", s.name},
-          {"created_at", s.created_at},
-          {"created_by", s.created_by},
-          {"spec", bulky ? s.spec : strip_bulky(s.spec)},
-          {"reference_summary", s.reference_summary}};
-}
-
 json to_json(const sysid::HydraulicEstimate& h) {
   return {{"area_m2", h.area_m2},
           {"bulk_modulus_pa", h.bulk_modulus_pa},
@@ -212,37 +202,16 @@ void quality_details_from_json(const json& j, sysid::IdentificationQuality& q) {
   }
 }
 
-json to_json(const IdentificationView& v) {
-  json approvals = json::array();
-  for (const auto& a : v.approvals) {
-    approvals.push_back({{"approved_by", a.approved_by},
-                         {"approved_at", a.approved_at},
-                         {"superseded_at", opt(a.superseded_at)}});
-  }
-  json quality = nullptr;
-  if (v.quality) {
-    const auto& q = *v.quality;
-    quality = {{"min_coherence_in_band", q.min_coherence_in_band},
-               {"mean_coherence_in_band", q.mean_coherence_in_band},
-               {"low_coherence_bins", q.low_coherence_bins},
-               {"band_hz", {q.band_lo_hz, q.band_hi_hz}},
-               {"condition_number", v.hydraulics ? json(v.hydraulics->condition_number) : json()},
-               {"fit_residual_rel", v.hydraulics ? json(v.hydraulics->fit_residual_rel) : json()}};
-    quality.update(quality_details_json(q));
-  }
-  return {{"id", v.id},
-          {"status", v.status},
-          {"created_at", v.created_at},
-          {"started_at", opt(v.started_at)},
-          {"finished_at", opt(v.finished_at)},
-          {"created_by", v.created_by},
-          {"request", v.request},
-          {"progress", v.progress},
-          {"approved", v.approved},
-          {"approvals", std::move(approvals)},
-          {"hydraulic_parameters", v.hydraulics ? to_json(*v.hydraulics) : json(nullptr)},
-          {"quality", std::move(quality)},
-          {"error", opt(v.error)}};
+json identification_quality_json(const sysid::IdentificationQuality& q,
+                                 const sysid::HydraulicEstimate* h) {
+  json quality = {{"min_coherence_in_band", q.min_coherence_in_band},
+                  {"mean_coherence_in_band", q.mean_coherence_in_band},
+                  {"low_coherence_bins", q.low_coherence_bins},
+                  {"band_hz", {q.band_lo_hz, q.band_hi_hz}},
+                  {"condition_number", h ? json(h->condition_number) : json()},
+                  {"fit_residual_rel", h ? json(h->fit_residual_rel) : json()}};
+  quality.update(quality_details_json(q));
+  return quality;
 }
 
 json frf_to_json(const sysid::FrequencyResponse& f, const sysid::FrequencyResponse& voltage,

@@ -1,9 +1,10 @@
 #pragma once
 /// @file JSON of the responses the server returns (CONTRACT.md): engine value types serialised
 /// directly (to_json of rt::LoopStatsSnapshot, sysid results; a run's metrics in run_outcome.hpp),
-/// a few view structs for what the server assembles from several sources (the table's status,
-/// a spec or identification with its archive metadata; the list and signals routes read their
-/// query parameters with api/query.hpp); telemetry message builders. Not real-time code (the
+/// one view struct for what the server assembles from several sources (the table's status: the
+/// scheduler, the loop, the archive; specs, identifications and runs are written from their
+/// archive records in server/lab/views.cpp; the list and signals routes read their query
+/// parameters with api/query.hpp); telemetry message builders. Not real-time code (the
 /// telemetry hub calls the builders on its own thread, never the loop).
 #include <cstdint>
 #include <optional>
@@ -73,41 +74,19 @@ struct TableView {
 [[nodiscard]] nlohmann::json to_json(const TableView& table);
 
 // ---------------------------------------------------------------- specs
-struct SpecView {
-  std::int64_t id = 0;
-  std::string name;
-  std::string created_at;
-  std::string created_by;
-  nlohmann::json spec;               ///< normalised spec JSON (to_json(SpecDocument))
-  nlohmann::json reference_summary;  ///< to_json(ReferenceSummary) or null
-};
-/// `{"id","status":"created","name","created_at","created_by","spec","reference_summary"}`;
-/// `bulky = false` strips record samples / drive samples (listings).
-[[nodiscard]] nlohmann::json to_json(const SpecView& spec, bool bulky = true);
+// A spec's JSON is written by the server from its archive record (server/lab/views.cpp): the
+// normalised document (to_json(SpecDocument)) and reference summary it stored, strip_bulky()
+// (spec.hpp) for listings. No view struct copies the record field by field.
 
 // ---------------------------------------------------------------- identifications
-struct ApprovalView {
-  std::string approved_by;
-  std::string approved_at;
-  std::optional<std::string> superseded_at;
-};
+// An identification's JSON is written by the server from its archive record; its results
+// serialise the engine's value types: identification_quality_json() and
+// to_json(HydraulicEstimate).
 
-struct IdentificationView {
-  std::int64_t id = 0;
-  std::string status = "queued";  ///< queued | running | completed | failed | interrupted
-  std::string created_at;
-  std::optional<std::string> started_at;
-  std::optional<std::string> finished_at;
-  std::string created_by;
-  nlohmann::json request;  ///< to_json(IdentificationRequest)
-  bool approved = false;
-  std::vector<ApprovalView> approvals;
-  std::optional<sysid::HydraulicEstimate> hydraulics;   ///< completed only
-  std::optional<sysid::IdentificationQuality> quality;  ///< completed only
-  double progress = 0.0;
-  std::optional<std::string> error;
-};
-[[nodiscard]] nlohmann::json to_json(const IdentificationView& ident);
+/// The `quality` object: the coherence figures of `q`, the fit's condition number and relative
+/// residual from `h` (null when there is none), and quality_details_json(q).
+[[nodiscard]] nlohmann::json identification_quality_json(const sysid::IdentificationQuality& q,
+                                                         const sysid::HydraulicEstimate* h);
 /// The issue-19 part of an identification's quality: estimator used and why, Hv's noise ratio,
 /// the noise floor per channel (null when none was measured), per-band SNR and the excitation's
 /// figures. The archive stores the same object; quality_details_from_json() reads it back

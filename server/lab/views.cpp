@@ -3,6 +3,7 @@
 #include "api/run_outcome.hpp"
 
 #include "api/problem.hpp"
+#include "api/spec.hpp"
 #include "server/lab/codec.hpp"
 #include "server/lab/link_views.hpp"
 #include "server/metrics/prometheus.hpp"
@@ -13,35 +14,6 @@ using nlohmann::json;
 namespace {
 
 api::JobRef job_ref(const JobTicket& t) { return api::JobRef{t.kind, t.id}; }
-
-api::SpecView spec_view(const storage::SpecRecord& rec) {
-  return api::SpecView{rec.id,
-                       rec.name,
-                       rec.created_at,
-                       rec.created_by,
-                       json::parse(rec.document),
-                       json::parse(rec.summary.empty() ? "null" : rec.summary)};
-}
-
-api::IdentificationView ident_view(const storage::IdentificationRecord& rec,
-                                   const std::vector<storage::Approval>& approvals) {
-  api::IdentificationView v;
-  v.id = rec.id;
-  v.status = std::string(storage::to_string(rec.status));
-  v.created_at = rec.created_at;
-  v.started_at = rec.started_at;
-  v.finished_at = rec.finished_at;
-  v.created_by = rec.created_by;
-  v.request = json::parse(rec.request);
-  v.approved = rec.approved;
-  for (const auto& a : approvals)
-    v.approvals.push_back({a.approved_by, a.approved_at, a.superseded_at});
-  if (rec.hydraulics) v.hydraulics = parse_hydraulics(*rec.hydraulics);
-  if (rec.quality) v.quality = parse_quality(*rec.quality);
-  v.error = rec.error;
-  v.progress = rec.status == storage::IdentificationStatus::kCompleted ? 1.0 : 0.0;
-  return v;
-}
 
 template <class T>
 json opt(const std::optional<T>& v) {
@@ -82,16 +54,53 @@ json run_json(const storage::RunRecord& rec) {
   return j;
 }
 
+// A spec's JSON straight from its archive record (the normalised document and reference
+// summary it stored); listings leave out the bulky samples.
 json spec_json(const storage::SpecRecord& rec, bool with_samples = true) {
-  json j = api::to_json(spec_view(rec), with_samples);
-  j["table_name"] = rec.table_name;
-  return j;
+  json doc = json::parse(rec.document);
+  return {{"id", rec.id},
+          {"status", "created"},
+          {"name", rec.name},
+          {"created_at", rec.created_at},
+          {"created_by", rec.created_by},
+          {"spec", with_samples ? std::move(doc) : api::strip_bulky(doc)},
+          {"reference_summary", json::parse(rec.summary.empty() ? "null" : rec.summary)},
+          {"table_name", rec.table_name}};
 }
 
-json identification_json(const storage::IdentificationRecord& rec, api::IdentificationView v) {
-  json j = api::to_json(v);
-  j["table_name"] = rec.table_name;
-  return j;
+// An identification's JSON straight from its archive record; its results are the engine's
+// HydraulicEstimate and IdentificationQuality as the archive stored them.
+json identification_json(const storage::IdentificationRecord& rec,
+                         const std::vector<storage::Approval>& approvals, double progress) {
+  json approved = json::array();
+  for (const auto& a : approvals)
+    approved.push_back({{"approved_by", a.approved_by},
+                        {"approved_at", a.approved_at},
+                        {"superseded_at", opt(a.superseded_at)}});
+  std::optional<sysid::HydraulicEstimate> h;
+  if (rec.hydraulics) h = parse_hydraulics(*rec.hydraulics);
+  json quality = nullptr;
+  if (rec.quality)
+    quality = api::identification_quality_json(parse_quality(*rec.quality), h ? &*h : nullptr);
+  return {{"id", rec.id},
+          {"status", std::string(storage::to_string(rec.status))},
+          {"created_at", rec.created_at},
+          {"started_at", opt(rec.started_at)},
+          {"finished_at", opt(rec.finished_at)},
+          {"created_by", rec.created_by},
+          {"request", json::parse(rec.request)},
+          {"progress", progress},
+          {"approved", rec.approved},
+          {"approvals", std::move(approved)},
+          {"hydraulic_parameters", h ? api::to_json(*h) : json(nullptr)},
+          {"quality", std::move(quality)},
+          {"error", opt(rec.error)},
+          {"table_name", rec.table_name}};
+}
+
+// A listing shows no live progress: a completed identification is 1, any other 0.
+double stored_progress(const storage::IdentificationRecord& rec) {
+  return rec.status == storage::IdentificationStatus::kCompleted ? 1.0 : 0.0;
 }
 
 }  // namespace
@@ -136,19 +145,18 @@ json Views::specs(const api::Pagination& page, const storage::TableSelector& tab
 json Views::identification(std::int64_t id) const {
   auto rec = s_.archive.identifications().get(id);
   if (!rec) throw api::not_found("identification " + std::to_string(id) + " does not exist");
-  auto v = ident_view(*rec, s_.archive.identifications().approvals(id));
-  if (rec->status == storage::IdentificationStatus::kRunning)
-    v.progress = s_.scheduler.progress_of({rt::JobKind::kIdentification, id});
-  return identification_json(*rec, std::move(v));
+  const double progress = rec->status == storage::IdentificationStatus::kRunning
+                              ? s_.scheduler.progress_of({rt::JobKind::kIdentification, id})
+                              : stored_progress(*rec);
+  return identification_json(*rec, s_.archive.identifications().approvals(id), progress);
 }
 
 json Views::identifications(const api::Pagination& page,
                             const storage::TableSelector& table) const {
   json items = json::array();
-  for (const auto& rec : s_.archive.identifications().list({page.limit, page.offset}, table)) {
-    items.push_back(
-        identification_json(rec, ident_view(rec, s_.archive.identifications().approvals(rec.id))));
-  }
+  for (const auto& rec : s_.archive.identifications().list({page.limit, page.offset}, table))
+    items.push_back(identification_json(rec, s_.archive.identifications().approvals(rec.id),
+                                        stored_progress(rec)));
   return api::list_to_json(std::move(items), s_.archive.identifications().count(table), page);
 }
 

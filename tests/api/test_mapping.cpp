@@ -6,6 +6,7 @@
 
 #include "api/mapping.hpp"
 #include "api/run_outcome.hpp"
+#include "api/spec.hpp"
 #include "api_test_util.hpp"
 
 namespace shakelab::api {
@@ -115,22 +116,27 @@ TEST(Views, RunMetricsAndIdentificationCarryContractNames) {
   EXPECT_EQ(j.at("acceptance_passed"), false);
   EXPECT_EQ(j.at("acceptance").at("reasons"), json({"rms too high"}));
 
-  IdentificationView v;
-  v.id = 1;
-  v.status = "completed";
+  // An identification's results serialise the engine's types.
   sysid::HydraulicEstimate h;
   h.flow_gain = 1.9797e-3;
   h.condition_number = 12.5;
-  v.hydraulics = h;
-  v.quality = sysid::IdentificationQuality{0.9, 0.98, 0.1, 100, 2};
-  v.approvals = {{"eng", "2026-12-14T16:00:00Z", std::nullopt}};
-  const auto ji = to_json(v);
+  h.fit_residual_rel = 0.01;
+  sysid::IdentificationQuality q;
+  q.min_coherence_in_band = 0.9;
+  q.mean_coherence_in_band = 0.98;
+  q.band_lo_hz = 0.1;
+  q.band_hi_hz = 100;
+  q.low_coherence_bins = 2;
   // Table 2: 1.9797e-3 x 1.8 mm = 3.5635e-6.
-  EXPECT_NEAR(ji.at("hydraulic_parameters").at("flow_gain_normalised").get<double>(), 3.5635e-6,
-              1e-10);
-  EXPECT_EQ(ji.at("quality").at("condition_number"), 12.5);
-  EXPECT_EQ(ji.at("quality").at("band_hz"), json({0.1, 100.0}));
-  EXPECT_TRUE(ji.at("approvals")[0].at("superseded_at").is_null());
+  EXPECT_NEAR(to_json(h).at("flow_gain_normalised").get<double>(), 3.5635e-6, 1e-10);
+  const auto jq = identification_quality_json(q, &h);
+  EXPECT_EQ(jq.at("min_coherence_in_band"), 0.9);
+  EXPECT_EQ(jq.at("low_coherence_bins"), 2);
+  EXPECT_EQ(jq.at("condition_number"), 12.5);
+  EXPECT_EQ(jq.at("fit_residual_rel"), 0.01);
+  EXPECT_EQ(jq.at("band_hz"), json({0.1, 100.0}));
+  EXPECT_EQ(jq.at("estimator"), "h1");  // quality_details_json's part
+  EXPECT_TRUE(identification_quality_json(q, nullptr).at("condition_number").is_null());
 }
 
 TEST(Views, TableAndSpec) {
@@ -147,12 +153,10 @@ TEST(Views, TableAndSpec) {
   EXPECT_EQ(j.at("loop").at("overruns"), 2);
   EXPECT_DOUBLE_EQ(j.at("loop").at("compute_us").at("p99").get<double>(), 12.5);  // us
   EXPECT_EQ(j.at("loop").at("paced_cycles"), 0);
-  SpecView s;
-  s.id = 5;
-  s.spec = {{"reference", {{"kind", "record"}, {"accel_m_s2", {1, 2, 3}}}}};
-  EXPECT_EQ(to_json(s, false).at("spec").at("reference").at("samples"), 3);
-  EXPECT_EQ(to_json(s, true).at("spec").at("reference").at("accel_m_s2").size(), 3u);
-  EXPECT_EQ(to_json(s).at("status"), "created");
+  // A spec listing leaves out a record's samples and says how many there are.
+  const json spec = {{"reference", {{"kind", "record"}, {"accel_m_s2", {1, 2, 3}}}}};
+  EXPECT_EQ(strip_bulky(spec).at("reference").at("samples"), 3);
+  EXPECT_FALSE(strip_bulky(spec).at("reference").contains("accel_m_s2"));
 }
 
 TEST(Telemetry, MessagesAndClientRate) {
