@@ -60,6 +60,7 @@ class Lab {
   nlohmann::json reset_table();
 
   [[nodiscard]] const Views& views() const { return views_; }
+  [[nodiscard]] const telemetry::Pump& pump() const { return pump_; }
   /// The configuration the lab runs with (limits for reading specs, e.g. the run report).
   [[nodiscard]] const Config& config() const { return cfg_; }
   /// GET /api/v1/specs/{id}/prediction (Predictor::json).
@@ -67,7 +68,7 @@ class Lab {
                                           const api::PredictionQuery& q) const {
     return predictor_.json(spec_id, q);
   }
-    /// "simulated" | "udp", as configured.
+  /// "simulated" | "udp", as configured.
   [[nodiscard]] const char* plant_kind() const { return plant_kind_; }
   /// The telemetry state message of the table now.
   [[nodiscard]] std::string state_message() const;

@@ -5,11 +5,6 @@
 
 namespace shakelab::server::telemetry {
 
-namespace {
-// Empty rings: look again after this. 2 ms is 20 loop cycles, far below a 40 ms frame.
-constexpr auto kIdlePeriod = std::chrono::milliseconds(2);
-}  // namespace
-
 Pump::Pump(rt::Loop& loop, Hub& hub, CurrentJob current_job, StateChanged state_changed,
            TripDetail trip_detail)
     : loop_(loop),
@@ -29,12 +24,38 @@ void Pump::start() {
 
 void Pump::stop() {
   stop_ = true;
+  wake();
   if (thread_.joinable()) thread_.join();
 }
 
+void Pump::request_state() noexcept {
+  state_asked_.store(true, std::memory_order_release);
+  wake();
+}
+
+void Pump::wake() noexcept {
+  wake_.fetch_add(1, std::memory_order_release);
+  wake_.notify_one();
+}
+
+bool Pump::loop_may_produce() const {
+  // In realtime pacing the loop cycles at idle too (idle hold, idle telemetry); the loop's own
+  // 10 kHz dwarfs a 500 Hz drain.
+  if (loop_.config().pacing == rt::Pacing::kRealtime) return true;
+  const auto st = loop_.state();
+  if (st == rt::LoopState::kRunning || st == rt::LoopState::kFading) return true;
+  if (loop_.current_job_id() != 0) return true;
+  return current_job_ && current_job_().has_value();  // queued, between passes or starting
+}
+
 void Pump::main() {
+  using Clock = std::chrono::steady_clock;
   rt::LoopState last_state = loop_.state();
+  auto busy_until = Clock::now() + kLinger;
   while (!stop_) {
+    // Read before the checks below: a wake() after them changes it, so the wait at the end
+    // returns at once instead of missing that wake.
+    const std::uint32_t seen = wake_.load(std::memory_order_acquire);
     // State first, then the rings: the loop emits a job's events before it changes state or
     // hands the job back, so what is drained after reading a new state includes them, and a
     // viewer gets "job_finished" before the table's "idle" (never the other way round).
@@ -46,7 +67,18 @@ void Pump::main() {
       last_state = st;
       if (state_changed_) state_changed_();
     }
-    if (!samples && !events) std::this_thread::sleep_for(kIdlePeriod);
+    if (samples || events) {
+      busy_until = Clock::now() + kLinger;
+      continue;
+    }
+    if (stop_) break;
+    if (loop_may_produce() || Clock::now() < busy_until) {
+      std::this_thread::sleep_for(kDrainPeriod);
+      continue;
+    }
+    rests_.fetch_add(1, std::memory_order_relaxed);
+    wake_.wait(seen, std::memory_order_acquire);
+    busy_until = Clock::now() + kLinger;
   }
 }
 

@@ -10,6 +10,7 @@
 #include <mutex>
 #include <thread>
 
+#include "../telemetry/fake_client.hpp"
 #include "api/problem.hpp"
 #include "fake_plant.hpp"
 #include "server/lab/job_scheduler.hpp"
@@ -294,6 +295,48 @@ TEST(Lab, SimulationOptionsOnAPlantWithoutSimulationControlAre409) {
   EXPECT_EQ(r.archive.runs().count({}), 0);
   EXPECT_EQ(r.archive.identifications().count(), 0);
   EXPECT_EQ(r.state(), "idle");
+}
+
+// The telemetry pump rests on an idle loop in fast pacing instead of polling its rings every
+// 2 ms (it used to wake 500 times a second), and a queued job or a reset wakes it in time: a
+// viewer gets the job's events and frames, and a reset's fault_cleared.
+TEST(Lab, ThePumpRestsOnAnIdleLoopAndAJobOrAResetWakesIt) {
+  LabRig r;
+  auto viewer = std::make_shared<telemetry::testing::FakeClient>(1000.0);
+  r.hub.add(viewer);
+  auto events = [&](const char* name) {
+    int n = 0;
+    for (const auto& j : viewer->parsed_messages())
+      n += j.value("type", "") == "event" && j.value("event", "") == name;
+    return n;
+  };
+  ASSERT_TRUE(eventually([&] { return r.lab.pump().rests() >= 1; }));
+  const auto at_rest = r.lab.pump().rests();
+  // 300 ms at rest were 150 polls of old; now at most the one rest after a late wake.
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_LE(r.lab.pump().rests() - at_rest, 1u);
+
+  ASSERT_EQ(r.wait_run(r.run(r.spec(open_loop_spec(1.0, 0.2, 5.0)))),
+            storage::RunStatus::kCompleted);
+  EXPECT_TRUE(
+      eventually([&] { return events("job_started") == 1 && events("job_finished") == 1; }));
+  EXPECT_FALSE(viewer->parsed_frames().empty());
+
+  // A trip leaves the loop in fault with no job: the pump rests, and the reset wakes it.
+  ASSERT_EQ(r.wait_run(r.run(r.spec(open_loop_spec(5.0, 1.0, 0.0)))), storage::RunStatus::kAborted);
+  const auto after_trip = r.lab.pump().rests();
+  ASSERT_TRUE(eventually([&] { return r.lab.pump().rests() > after_trip; }));
+  EXPECT_EQ(events("fault_cleared"), 0);
+  EXPECT_EQ(r.lab.reset_table().at("state"), "idle");
+  EXPECT_TRUE(eventually([&] { return events("fault_cleared") == 1; }, 2.0));
+  EXPECT_TRUE(eventually(
+      [&] {
+        const auto m = viewer->parsed_messages();
+        return !m.empty() && m.back().value("type", "") == "state" &&
+               m.back().value("state", "") == "idle";
+      },
+      2.0));
+  r.hub.remove(viewer.get());
 }
 
 }  // namespace

@@ -30,6 +30,13 @@ class FakeClient : public Client {
     return out;
   }
 
+  std::vector<nlohmann::json> parsed_messages() const {
+    std::lock_guard lk(mu_);
+    std::vector<nlohmann::json> out;
+    for (const auto& m : messages) out.push_back(nlohmann::json::parse(*m));
+    return out;
+  }
+
   std::vector<std::shared_ptr<const std::string>> frames;
   std::vector<std::shared_ptr<const std::string>> messages;
 
