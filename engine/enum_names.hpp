@@ -2,8 +2,10 @@
 /// @file One name table per enum: the stable lower-case names an enum is known by outside the
 /// engine (JSON, logs, Prometheus labels, archived records). An enum opts in with a constexpr
 /// `enum_names(E)` overload in its own namespace returning its table (the engine's are in
-/// engine/enum_tables.hpp, the API's in api/enum_tables.hpp); its to_string, the API's JSON and
-/// parsers (api/enum_json.hpp) and the config all read that one table.
+/// engine/enum_tables.hpp and, for the I/O link, engine/io/io_enum_tables.hpp; the API's in
+/// api/enum_tables.hpp; the server's table state in server/lab/job_scheduler.hpp); its
+/// to_string, the API's JSON and parsers (api/enum_json.hpp) and the config all read that one
+/// table.
 /// Header only, no allocation: enum_name() is RT-safe.
 #include <array>
 #include <cstddef>
@@ -59,6 +61,14 @@ template <NamedEnum E>
     }
   }
   return true;
+}
+
+/// enum_table_complete() and the table ends at `last`, the enum's last enumerator (a value
+/// appended without a name fails where its table is checked). Each table file static_asserts
+/// it for every table it holds.
+template <NamedEnum E>
+[[nodiscard]] constexpr bool enum_table_complete_to(E last) noexcept {
+  return enum_table_complete<E>() && enum_names(E{}).size() == static_cast<std::size_t>(last) + 1;
 }
 
 }  // namespace shakelab

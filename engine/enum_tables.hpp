@@ -138,8 +138,9 @@ constexpr const auto& enum_names(Variant) noexcept { return kVariantNames; }
 
 namespace shakelab::signal {
 
-inline constexpr EnumNames<Baseline, 3> kBaselineNames{
-    {{Baseline::kNone, "none"}, {Baseline::kLinear, "linear"}, {Baseline::kQuadratic, "quadratic"}}};
+inline constexpr EnumNames<Baseline, 3> kBaselineNames{{{Baseline::kNone, "none"},
+                                                        {Baseline::kLinear, "linear"},
+                                                        {Baseline::kQuadratic, "quadratic"}}};
 constexpr const auto& enum_names(Baseline) noexcept { return kBaselineNames; }
 
 }  // namespace shakelab::signal
@@ -147,11 +148,7 @@ constexpr const auto& enum_names(Baseline) noexcept { return kBaselineNames; }
 namespace shakelab {
 
 // Every table names each value 0..N-1 once, in order, with distinct names, up to the enum's
-// last enumerator (a value appended without a name fails here when its tests name it).
-template <NamedEnum E>
-constexpr bool enum_table_complete_to(E last) noexcept {
-  return enum_table_complete<E>() && enum_names(E{}).size() == static_cast<std::size_t>(last) + 1;
-}
+// last enumerator (enum_names.hpp).
 static_assert(enum_table_complete_to(rt::TripReason::kIo));
 static_assert(enum_table_complete_to(rt::SensorChannel::kValveCmd));
 static_assert(enum_table_complete_to(rt::JobKind::kRun));

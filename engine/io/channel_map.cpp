@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "engine/io/io_enum_tables.hpp"
+
 namespace shakelab::io {
 namespace {
 
@@ -46,53 +48,20 @@ double value(const Measurements& m, Quantity q) noexcept {
 
 }  // namespace
 
-const char* to_string(Quantity q) noexcept {
-  switch (q) {
-    case Quantity::kNone:
-      return "none";
-    case Quantity::kDisplacement:
-      return "x";
-    case Quantity::kAcceleration:
-      return "a";
-    case Quantity::kSpool:
-      return "spool";
-    case Quantity::kP1:
-      return "p1";
-    case Quantity::kP2:
-      return "p2";
-    case Quantity::kPs:
-      return "ps";
-    case Quantity::kPr:
-      return "pr";
-    case Quantity::kLoadCell:
-      return "load_cell";
-  }
-  return "unknown";
-}
+const char* to_string(Quantity q) noexcept { return enum_name(q); }
 
 bool parse_quantity(const std::string& name, Quantity& out) noexcept {
-  for (Quantity q :
-       {Quantity::kNone, Quantity::kDisplacement, Quantity::kAcceleration, Quantity::kSpool,
-        Quantity::kP1, Quantity::kP2, Quantity::kPs, Quantity::kPr, Quantity::kLoadCell}) {
-    if (name == to_string(q)) {
-      out = q;
-      return true;
-    }
-  }
-  return false;
+  const auto q = enum_from_name<Quantity>(name);
+  if (q) out = *q;
+  return q.has_value();
 }
 
-const char* to_string(OverRange o) noexcept { return o == OverRange::kClamp ? "clamp" : "fault"; }
+const char* to_string(OverRange o) noexcept { return enum_name(o); }
 
 bool parse_over_range(const std::string& name, OverRange& out) noexcept {
-  if (name == "fault") {
-    out = OverRange::kFault;
-  } else if (name == "clamp") {
-    out = OverRange::kClamp;
-  } else {
-    return false;
-  }
-  return true;
+  const auto o = enum_from_name<OverRange>(name);
+  if (o) out = *o;
+  return o.has_value();
 }
 
 ChannelMap ChannelMap::from_sensors(const plant::SensorParams& s) {

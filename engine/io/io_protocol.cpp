@@ -4,6 +4,8 @@
 
 #include <bit>
 
+#include "engine/io/io_enum_tables.hpp"
+
 namespace shakelab::io::proto {
 namespace {
 
@@ -100,65 +102,11 @@ DecodeError open(std::span<const std::uint8_t> in, MessageType type, std::size_t
 
 }  // namespace
 
-const char* to_string(DecodeError e) noexcept {
-  switch (e) {
-    case DecodeError::kNone:
-      return "none";
-    case DecodeError::kTooShort:
-      return "too_short";
-    case DecodeError::kBadCrc:
-      return "bad_crc";
-    case DecodeError::kBadMagic:
-      return "bad_magic";
-    case DecodeError::kVersion:
-      return "version";
-    case DecodeError::kUnknownType:
-      return "unknown_type";
-    case DecodeError::kWrongType:
-      return "wrong_type";
-    case DecodeError::kBadLength:
-      return "bad_length";
-    case DecodeError::kBadField:
-      return "bad_field";
-  }
-  return "unknown";
-}
+const char* to_string(DecodeError e) noexcept { return enum_name(e); }
 
-const char* to_string(HelloResult r) noexcept {
-  switch (r) {
-    case HelloResult::kAccepted:
-      return "accepted";
-    case HelloResult::kVersionMismatch:
-      return "version mismatch";
-    case HelloResult::kChannelMismatch:
-      return "channel count mismatch";
-    case HelloResult::kPeriodMismatch:
-      return "cycle period mismatch";
-    case HelloResult::kModeUnsupported:
-      return "session mode unsupported";
-    case HelloResult::kBusy:
-      return "busy with another session";
-    case HelloResult::kUnitIdMismatch:
-      return "unit id mismatch";
-  }
-  return "unknown";
-}
+const char* to_string(HelloResult r) noexcept { return enum_name(r); }
 
-const char* to_string(UnitState s) noexcept {
-  switch (s) {
-    case UnitState::kIdle:
-      return "idle";
-    case UnitState::kReady:
-      return "ready";
-    case UnitState::kActive:
-      return "active";
-    case UnitState::kRampDown:
-      return "ramp_down";
-    case UnitState::kSafeHold:
-      return "safe_hold";
-  }
-  return "unknown";
-}
+const char* to_string(UnitState s) noexcept { return enum_name(s); }
 
 std::uint32_t crc32(std::span<const std::uint8_t> data) noexcept {
   // zlib takes a uInt length: datagrams are far below its range.

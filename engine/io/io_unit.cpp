@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "engine/io/io_enum_tables.hpp"
+
 namespace shakelab::io {
 namespace {
 
@@ -23,25 +25,7 @@ std::int64_t ns(double s) noexcept { return static_cast<std::int64_t>(std::llrou
 
 }  // namespace
 
-const char* to_string(UnitEventType t) noexcept {
-  switch (t) {
-    case UnitEventType::kSessionOpened:
-      return "session_opened";
-    case UnitEventType::kSessionRefused:
-      return "session_refused";
-    case UnitEventType::kWatchdogTripped:
-      return "watchdog_tripped";
-    case UnitEventType::kLockstepTimeout:
-      return "lockstep_timeout";
-    case UnitEventType::kStopRequested:
-      return "stop_requested";
-    case UnitEventType::kValveAtZero:
-      return "valve_at_zero";
-    case UnitEventType::kTableAtRest:
-      return "table_at_rest";
-  }
-  return "unknown";
-}
+const char* to_string(UnitEventType t) noexcept { return enum_name(t); }
 
 void IoUnitConfig::validate() const {
   auto positive = [](const char* what, double v) {

@@ -7,6 +7,8 @@
 #include <random>
 #include <sstream>
 
+#include "engine/io/io_enum_tables.hpp"
+
 namespace shakelab::io {
 namespace {
 
@@ -29,21 +31,7 @@ std::int64_t to_ns(double s) { return static_cast<std::int64_t>(std::llround(s *
 
 }  // namespace
 
-const char* to_string(LinkFault f) noexcept {
-  switch (f) {
-    case LinkFault::kNone:
-      return "none";
-    case LinkFault::kNotConnected:
-      return "not_connected";
-    case LinkFault::kMissed:
-      return "missed";
-    case LinkFault::kUnitState:
-      return "unit_state";
-    case LinkFault::kLinkLost:
-      return "link_lost";
-  }
-  return "unknown";
-}
+const char* to_string(LinkFault f) noexcept { return enum_name(f); }
 
 void UdpPlantConfig::validate() const {
   auto bad = [](const std::string& what) { throw std::invalid_argument("plant.udp: " + what); };
@@ -308,7 +296,8 @@ int UdpPlant::take(long n, std::uint64_t k, std::int64_t t_send) noexcept {
   }
   if (h.seq < k) {
     bump(fig_.late);
-    if (k - h.seq < 64) rtt_.record(static_cast<double>(monotonic_ns() - sent_ns_[h.seq % 64]) * 1e-9);
+    if (k - h.seq < 64)
+      rtt_.record(static_cast<double>(monotonic_ns() - sent_ns_[h.seq % 64]) * 1e-9);
     return 0;
   }
   rtt_.record(static_cast<double>(monotonic_ns() - t_send) * 1e-9);

@@ -105,12 +105,8 @@ class TopLevelId : public nlohmann::json_sax<nlohmann::json> {
   bool at_id_ = false;
 };
 
-const char* role_text(http::Role r) {
-  return r == http::Role::kEngineer   ? "engineer"
-         : r == http::Role::kOperator ? "operator"
-         : r == http::Role::kViewer   ? "viewer"
-                                      : "";
-}
+// The audit log's role: the router's name for it, empty for a call without a valid token.
+const char* role_text(http::Role r) { return r == http::Role::kNone ? "" : http::role_name(r); }
 
 }  // namespace
 

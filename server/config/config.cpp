@@ -4,6 +4,7 @@
 
 #include "engine/control/response_shaping.hpp"
 #include "engine/enum_tables.hpp"
+#include "engine/io/io_enum_tables.hpp"
 #include "engine/plant/plant_state.hpp"
 
 #include <cmath>
@@ -209,11 +210,14 @@ io::ChannelMap read_channels(std::vector<Section> chans, Section& parent) {
     c.get_band("range_v", cal.min_v, cal.max_v);
     c.get("over_range", over);
     c.finish();
+    // Read as strings (a channel must name its quantity: absent is refused, not "none"),
+    // checked against the tables.
     if (!io::parse_quantity(quantity, cal.quantity))
       c.fail(c.name("quantity"),
-             "expected none, x, a, spool, p1, p2, ps, pr or load_cell, got \"" + quantity + "\"");
+             "expected " + choices<io::Quantity>() + ", got \"" + quantity + "\"");
     if (!io::parse_over_range(over, cal.over_range))
-      c.fail(c.name("over_range"), "expected fault or clamp, got \"" + over + "\"");
+      c.fail(c.name("over_range"),
+             "expected " + choices<io::OverRange>() + ", got \"" + over + "\"");
     map.add(cal);
   }
   try {

@@ -10,20 +10,6 @@
 
 namespace shakelab::server::lab {
 
-const char* to_string(TableState s) noexcept {
-  switch (s) {
-    case TableState::kIdle:
-      return "idle";
-    case TableState::kIdentifying:
-      return "identifying";
-    case TableState::kRunning:
-      return "running";
-    case TableState::kFault:
-      return "fault";
-  }
-  return "unknown";
-}
-
 // The worker's view of the scheduler for one ticket.
 class JobScheduler::Control final : public JobControl {
  public:

@@ -17,6 +17,7 @@
 #include <thread>
 #include <utility>
 
+#include "engine/enum_names.hpp"
 #include "engine/jobs/executor.hpp"
 #include "engine/rt/job.hpp"
 #include "engine/rt/loop.hpp"
@@ -33,7 +34,15 @@ struct JobTicket {
 
 /// The table as the API names it (CONTRACT.md).
 enum class TableState { kIdle, kIdentifying, kRunning, kFault };
-[[nodiscard]] const char* to_string(TableState s) noexcept;
+/// Its one name table (engine/enum_names.hpp): /table's state, telemetry, /metrics' labels.
+inline constexpr EnumNames<TableState, 4> kTableStateNames{
+    {{TableState::kIdle, "idle"},
+     {TableState::kIdentifying, "identifying"},
+     {TableState::kRunning, "running"},
+     {TableState::kFault, "fault"}}};
+constexpr const auto& enum_names(TableState) noexcept { return kTableStateNames; }
+static_assert(enum_table_complete_to(TableState::kFault));
+[[nodiscard]] constexpr const char* to_string(TableState s) noexcept { return enum_name(s); }
 
 /// Why the table is in fault: the trip that put it there.
 struct Fault {

@@ -221,9 +221,8 @@ std::string Views::metrics_text() const {
   if (s_.link != nullptr) write_link_metrics(p, s_.link->link_figures());
   p.family("shakelab_table_state", "gauge");
   const auto st = s_.scheduler.state();
-  for (auto n :
-       {TableState::kIdle, TableState::kIdentifying, TableState::kRunning, TableState::kFault})
-    p.sample("shakelab_table_state", {{"state", to_string(n)}}, st == n ? 1 : 0);
+  for (const auto& n : kTableStateNames)
+    p.sample("shakelab_table_state", {{"state", n.name}}, st == n.value ? 1 : 0);
   p.family("shakelab_jobs_total", "counter");
   for (const auto& [k, v] : s_.scheduler.job_counts())
     p.sample("shakelab_jobs_total",

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "engine/enum_tables.hpp"
+#include "engine/io/io_enum_tables.hpp"
 #include "enum_table_checks.hpp"
 
 namespace shakelab {
@@ -68,6 +69,51 @@ TEST(EnumNames, StableNames) {
   EXPECT_STREQ(enum_name(control::ControllerKind::kFlTvc), "fl_tvc");
   EXPECT_STREQ(enum_name(control::Variant::kImproved), "improved");
   EXPECT_STREQ(enum_name(signal::Baseline::kQuadratic), "quadratic");
+}
+
+// The I/O link's tables (engine/io/io_enum_tables.hpp): config names, /table and /metrics'
+// link fault, the protocol's and the unit's names; io's to_string and parsers read them.
+TEST(EnumNames, TheIoTablesRoundTripAndServeToStringAndTheParsers) {
+  using enum_checks::expect_exact_round_trip;
+  expect_exact_round_trip<io::Quantity>();
+  expect_exact_round_trip<io::OverRange>();
+  expect_exact_round_trip<io::LinkFault>();
+  expect_exact_round_trip<io::UnitEventType>();
+  expect_exact_round_trip<io::proto::DecodeError>();
+  expect_exact_round_trip<io::proto::HelloResult>();
+  expect_exact_round_trip<io::proto::UnitState>();
+  for (const auto& n : io::kQuantityNames) {
+    EXPECT_STREQ(io::to_string(n.value), n.name);
+    io::Quantity q = io::Quantity::kNone;
+    EXPECT_TRUE(io::parse_quantity(n.name, q));
+    EXPECT_EQ(q, n.value);
+  }
+  for (const auto& n : io::kOverRangeNames) {
+    EXPECT_STREQ(io::to_string(n.value), n.name);
+    io::OverRange o =
+        n.value == io::OverRange::kFault ? io::OverRange::kClamp : io::OverRange::kFault;
+    EXPECT_TRUE(io::parse_over_range(n.name, o));
+    EXPECT_EQ(o, n.value);
+  }
+  io::Quantity untouched = io::Quantity::kP1;
+  EXPECT_FALSE(io::parse_quantity("X", untouched));
+  EXPECT_EQ(untouched, io::Quantity::kP1);
+  for (const auto& n : io::kLinkFaultNames) EXPECT_STREQ(io::to_string(n.value), n.name);
+  for (const auto& n : io::kUnitEventTypeNames) EXPECT_STREQ(io::to_string(n.value), n.name);
+  for (const auto& n : io::proto::kDecodeErrorNames)
+    EXPECT_STREQ(io::proto::to_string(n.value), n.name);
+  for (const auto& n : io::proto::kHelloResultNames)
+    EXPECT_STREQ(io::proto::to_string(n.value), n.name);
+  for (const auto& n : io::proto::kUnitStateNames)
+    EXPECT_STREQ(io::proto::to_string(n.value), n.name);
+  // The names configs, logs and dashboards already hold.
+  EXPECT_STREQ(io::to_string(io::Quantity::kLoadCell), "load_cell");
+  EXPECT_STREQ(io::to_string(io::OverRange::kClamp), "clamp");
+  EXPECT_STREQ(io::to_string(io::LinkFault::kNotConnected), "not_connected");
+  EXPECT_STREQ(io::to_string(io::UnitEventType::kWatchdogTripped), "watchdog_tripped");
+  EXPECT_STREQ(io::proto::to_string(io::proto::DecodeError::kBadCrc), "bad_crc");
+  EXPECT_STREQ(io::proto::to_string(io::proto::HelloResult::kBusy), "busy with another session");
+  EXPECT_STREQ(io::proto::to_string(io::proto::UnitState::kSafeHold), "safe_hold");
 }
 
 }  // namespace
