@@ -11,8 +11,6 @@ namespace shakelab::api {
 
 const char* to_string(ConditioningMode m) { return enum_name(m); }
 
-const char* to_string(BaselineKind b) { return enum_name(b); }
-
 RecordConditioning parse_conditioning(const nlohmann::json& body, const std::string& c,
                                       double record_dt_s, double duration_s) {
   RecordConditioning out;
@@ -20,7 +18,7 @@ RecordConditioning parse_conditioning(const nlohmann::json& body, const std::str
   expect_object(body, c);
   reject_unknown_keys(body, c, {"mode", "baseline", "highpass_hz", "taper_s"});
   out.mode = enum_field(body, c + "/mode", ConditioningMode::kNone);
-  out.baseline = enum_field(body, c + "/baseline", BaselineKind::kLinear);
+  out.baseline = enum_field(body, c + "/baseline", signal::Baseline::kLinear);
   const std::string hp = c + "/highpass_hz";
   if (const auto* v = find(body, hp); v && !v->is_string()) {
     const double f = require<double>(body, hp);
@@ -47,7 +45,7 @@ RecordConditioning parse_conditioning(const nlohmann::json& body, const std::str
 
 nlohmann::json to_json(const RecordConditioning& c) {
   return {{"mode", to_string(c.mode)},
-          {"baseline", to_string(c.baseline)},
+          {"baseline", enum_name(c.baseline)},
           {"highpass_hz", c.highpass_hz ? nlohmann::json(*c.highpass_hz) : nlohmann::json("auto")},
           {"taper_s", c.taper_s}};
 }
@@ -55,7 +53,7 @@ nlohmann::json to_json(const RecordConditioning& c) {
 nlohmann::json to_json(const ConditioningSummary& sum) {
   const auto& s = sum.report;
   return {{"mode", to_string(sum.requested.mode)},
-          {"baseline", to_string(sum.requested.baseline)},
+          {"baseline", enum_name(sum.requested.baseline)},
           {"taper_s", sum.requested.taper_s},
           {"highpass_auto", s.highpass_auto},
           {"highpass_fits", s.highpass_fits},

@@ -12,7 +12,6 @@
 namespace shakelab::api {
 
 enum class ConditioningMode { kNone, kAuto };
-enum class BaselineKind { kNone, kLinear, kQuadratic };
 
 /// `"conditioning": {"mode": "none"|"auto", "baseline": "none"|"linear"|"quadratic",
 /// "highpass_hz": number|"auto", "taper_s": number}`. mode none plays the record as given
@@ -21,8 +20,8 @@ enum class BaselineKind { kNone, kLinear, kQuadratic };
 /// rest-to-rest tapers.
 struct RecordConditioning {
   ConditioningMode mode = ConditioningMode::kNone;
-  BaselineKind baseline = BaselineKind::kLinear;
-  std::optional<double> highpass_hz;  ///< nullopt = "auto"
+  signal::Baseline baseline = signal::Baseline::kLinear;  ///< the engine's, named by its table
+  std::optional<double> highpass_hz;                      ///< nullopt = "auto"
   double taper_s = 1.0;
   bool operator==(const RecordConditioning&) const = default;
 };
@@ -44,6 +43,5 @@ struct ConditioningSummary {
 [[nodiscard]] nlohmann::json to_json(const RecordConditioning& c);
 [[nodiscard]] nlohmann::json to_json(const ConditioningSummary& s);
 [[nodiscard]] const char* to_string(ConditioningMode m);
-[[nodiscard]] const char* to_string(BaselineKind b);
 
 }  // namespace shakelab::api

@@ -3,23 +3,11 @@
 namespace shakelab::api {
 namespace {
 
-signal::Baseline baseline_of(BaselineKind b) {
-  switch (b) {
-    case BaselineKind::kNone:
-      return signal::Baseline::kNone;
-    case BaselineKind::kQuadratic:
-      return signal::Baseline::kQuadratic;
-    case BaselineKind::kLinear:
-      break;
-  }
-  return signal::Baseline::kLinear;
-}
-
 std::optional<jobs::RecordConditioning> conditioning_of(const RecordConditioning& c,
                                                         const SpecLimits& limits, double level_db) {
   if (c.mode != ConditioningMode::kAuto) return std::nullopt;
   jobs::RecordConditioning e;
-  e.options.baseline = baseline_of(c.baseline);
+  e.options.baseline = c.baseline;
   e.options.taper_s = c.taper_s;
   e.options.highpass_hz = c.highpass_hz;
   e.auto_highpass = !c.highpass_hz;

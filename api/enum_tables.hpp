@@ -8,8 +8,9 @@
 
 namespace shakelab::api {
 
-inline constexpr EnumNames<RandomWindow, 3> kRandomWindowNames{
-    {{RandomWindow::kHann, "hann"}, {RandomWindow::kTukey, "tukey"}, {RandomWindow::kNone, "none"}}};
+inline constexpr EnumNames<RandomWindow, 3> kRandomWindowNames{{{RandomWindow::kHann, "hann"},
+                                                                {RandomWindow::kTukey, "tukey"},
+                                                                {RandomWindow::kNone, "none"}}};
 constexpr const auto& enum_names(RandomWindow) noexcept { return kRandomWindowNames; }
 
 inline constexpr EnumNames<SweepLaw, 2> kSweepLawNames{
@@ -24,16 +25,9 @@ inline constexpr EnumNames<ConditioningMode, 2> kConditioningModeNames{
     {{ConditioningMode::kNone, "none"}, {ConditioningMode::kAuto, "auto"}}};
 constexpr const auto& enum_names(ConditioningMode) noexcept { return kConditioningModeNames; }
 
-inline constexpr EnumNames<BaselineKind, 3> kBaselineKindNames{
-    {{BaselineKind::kNone, "none"},
-     {BaselineKind::kLinear, "linear"},
-     {BaselineKind::kQuadratic, "quadratic"}}};
-constexpr const auto& enum_names(BaselineKind) noexcept { return kBaselineKindNames; }
-
 static_assert(enum_table_complete_to(RandomWindow::kNone));
 static_assert(enum_table_complete_to(SweepLaw::kLinear));
 static_assert(enum_table_complete_to(RecordFormat::kAt2));
 static_assert(enum_table_complete_to(ConditioningMode::kAuto));
-static_assert(enum_table_complete_to(BaselineKind::kQuadratic));
 
 }  // namespace shakelab::api

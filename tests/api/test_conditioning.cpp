@@ -30,7 +30,7 @@ TEST(Conditioning, DefaultsAreNoneAndTheNormalisedFormRoundTrips) {
   const auto s = parse_spec(record_spec(json{{"mode", "auto"}}), limits);
   const auto& r = std::get<RecordReference>(*s.reference);
   EXPECT_EQ(r.conditioning.mode, ConditioningMode::kAuto);
-  EXPECT_EQ(r.conditioning.baseline, BaselineKind::kLinear);
+  EXPECT_EQ(r.conditioning.baseline, signal::Baseline::kLinear);
   EXPECT_FALSE(r.conditioning.highpass_hz.has_value());
   EXPECT_EQ(r.conditioning.taper_s, 1.0);
   const json n = to_json(s);
@@ -44,7 +44,7 @@ TEST(Conditioning, DefaultsAreNoneAndTheNormalisedFormRoundTrips) {
       limits);
   const auto& rf = std::get<RecordReference>(*fixed.reference);
   EXPECT_EQ(*rf.conditioning.highpass_hz, 0.2);
-  EXPECT_EQ(rf.conditioning.baseline, BaselineKind::kQuadratic);
+  EXPECT_EQ(rf.conditioning.baseline, signal::Baseline::kQuadratic);
   EXPECT_TRUE(parse_spec(to_json(fixed), limits) == fixed);
 }
 

@@ -22,11 +22,11 @@ TEST(EnumJson, ApiTablesRoundTripExactly) {
   enum_checks::expect_exact_round_trip<SweepLaw>();
   enum_checks::expect_exact_round_trip<RecordFormat>();
   enum_checks::expect_exact_round_trip<ConditioningMode>();
-  enum_checks::expect_exact_round_trip<BaselineKind>();
   EXPECT_STREQ(to_string(RandomWindow::kNone), "none");
   EXPECT_STREQ(to_string(SweepLaw::kLinear), "linear");
   EXPECT_STREQ(to_string(ConditioningMode::kAuto), "auto");
-  EXPECT_STREQ(to_string(BaselineKind::kQuadratic), "quadratic");
+  // A record's conditioning.baseline is the engine's signal::Baseline, named by its one table.
+  EXPECT_STREQ(enum_name(signal::Baseline::kQuadratic), "quadratic");
   EXPECT_STREQ(to_string(control::ControllerKind::kOpenLoop), "open_loop");
   EXPECT_STREQ(to_string(control::Variant::kPaper), "paper");
   EXPECT_STREQ(to_string(sysid::Estimator::kHv), "hv");
