@@ -56,7 +56,11 @@ double FlTvcController::update(const io::Measurements& m, double velocity_m_s,
   const double v_hat = velocity_m_s;
   const bool positive =
       options_.branch == BranchSource::kMeasuredSpool ? m.spool_m >= 0.0 : y_prev_m_ >= 0.0;
-  const double v_f2 = options_.f2_reference_velocity ? sp.v_ref_m_s : v_hat;
+  // The spool reaches this cycle's demand at the step's end, so the force derivative it asks
+  // for acts over the next step (the drive is advanced by that step too, IfShaping::
+  // advance_samples): the piston flow F2 must cancel is the reference's one step ahead.
+  const double v_f2 =
+      options_.f2_reference_velocity ? sp.v_ref_m_s + options_.dt_s * sp.a_ref_m_s2 : v_hat;
   const FlTerms terms = fl_terms(params_, positive, m.x_m, v_f2, m.p1_pa, m.p2_pa);  // Eqs 12-18
   const double y_des = fl_spool_demand(terms, sp.dp_des_n_s, f1_guard_);             // Eq 19
   const double dy_des = bdf4_.update(y_des);                                         // Eq 21

@@ -38,7 +38,10 @@ struct FlTvcOptions {
   /// false = the estimate v_hat (the paper), true = the setpoint's reference velocity. With the
   /// reference the oil column's reaction to v - v_ref stays and pulls the table onto the
   /// reference (hydraulic stiffness 2 beta Aw^2 / v0 = 1.2e8 N/m), and the estimate's sensor
-  /// noise stays out of F2. from_config sets it from IfShaping::f2_reference_velocity for the
+  /// noise stays out of F2. The reference is taken one step ahead, v_ref + dt a_ref: the demand
+  /// computed now acts from the next step on (measured on the paper reference with a noise-free
+  /// identification and run: 0.0073 -> 0.0022 m/s^2, the optimum of leads 0.75-1.5 steps).
+  /// from_config sets it from IfShaping::f2_reference_velocity for the
   /// improved variant only.
   bool f2_reference_velocity = false;
 

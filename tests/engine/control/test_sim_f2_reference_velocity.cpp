@@ -97,6 +97,29 @@ TEST(F2ReferenceVelocity, ReferenceVelocityEntersF2Exactly) {
   EXPECT_GT(std::abs(reference.last().y_des_m - estimate.last().y_des_m), 1e-5);
 }
 
+// The demand computed now acts from the next step on, so F2 takes the reference velocity one
+// step ahead: with a reference acceleration the demand is exactly the one of v_ref + dt a_ref.
+TEST(F2ReferenceVelocity, ReferenceVelocityIsTakenOneStepAhead) {
+  const plant::PlantParams pp;
+  const FlParams fl = testing::true_fl(pp);
+  FlTvcOptions o;
+  o.tvc_enabled = false;
+  o.variant = Variant::kImproved;
+  o.f2_reference_velocity = true;
+  io::Measurements m;
+  m.p1_pa = m.p2_pa = 14e6;
+  Setpoint sp;
+  sp.v_ref_m_s = 0.3;
+  sp.a_ref_m_s2 = 200.0;  // 0.02 m/s in one step: far above the 1e-15 the demand is compared to
+  sp.dp_des_n_s = 1e5;
+  FlTvcController c(fl, o);
+  (void)c.update(m, 0.0, sp);
+  const FlTerms ahead = fl_terms(fl, true, 0.0, 0.3 + o.dt_s * 200.0, 14e6, 14e6);
+  const FlTerms now = fl_terms(fl, true, 0.0, 0.3, 14e6, 14e6);
+  EXPECT_NEAR(c.last().y_des_m, fl_spool_demand(fl, ahead, 1e5), 1e-15);
+  EXPECT_GT(std::abs(c.last().y_des_m - fl_spool_demand(fl, now, 1e5)), 1e-7);
+}
+
 TEST(F2ReferenceVelocity, OneSwitchForTheImprovedVariantOnly) {
   ControllerConfig cfg;
   cfg.kind = ControllerKind::kFlTvc;
