@@ -77,8 +77,8 @@ void InterlockLimits::validate(double end_stop_m, double dt_s) const {
 }
 
 double braking_stop_position_m(const InterlockLimits& l, double x_m, double v_m_s) noexcept {
-  return x_m + std::copysign(stop_distance_m(v_m_s, 0.5 * l.stop_accel_limit_m_s2, l.stop_jerk_m_s3),
-                             v_m_s);
+  return x_m + std::copysign(
+                   stop_distance_m(v_m_s, 0.5 * l.stop_accel_limit_m_s2, l.stop_jerk_m_s3), v_m_s);
 }
 
 InterlockChecker::InterlockChecker(std::size_t max_window_samples)
@@ -110,7 +110,7 @@ double InterlockChecker::rms_error_m_s2() const noexcept {
   return mean_sq > 0.0 ? std::sqrt(mean_sq) : 0.0;
 }
 
-Trip InterlockChecker::non_finite(const io::Measurements& m) noexcept {
+Trip InterlockChecker::first_non_finite(const io::Measurements& m) noexcept {
   const struct {
     double v;
     SensorChannel c;
@@ -129,17 +129,17 @@ Trip InterlockChecker::non_finite(const io::Measurements& m) noexcept {
   return {};
 }
 
-Trip InterlockChecker::unusable(const io::Measurements& m) noexcept {
+Trip InterlockChecker::first_unusable(const io::Measurements& m) noexcept {
   if (m.io_fault) {
     return {TripReason::kIo, static_cast<double>(m.stale_cycles), 0.0, SensorChannel::kNone};
   }
-  return non_finite(m);
+  return first_non_finite(m);
 }
 
-Trip InterlockChecker::check(const io::Measurements& m, const InterlockInputs& in) noexcept {
+Trip InterlockChecker::check_usable(const io::Measurements& m, const InterlockInputs& in) noexcept {
   // 0. The I/O link: when it has failed, the readings are not of this cycle at all.
-  // 1. Sensor sanity: a non-finite reading invalidates every check below.
-  if (const Trip t = unusable(m); t.tripped()) return t;
+  // 1. Sensor sanity: a non-finite reading invalidates every check below (check() and the
+  //    cycle test both, through unusable(), before they come here).
 
   // 2. Stroke, velocity, pressures: instantaneous limits. The stroke is checked where the
   // table is and where it would come to rest if stopped now at half the stop's acceleration

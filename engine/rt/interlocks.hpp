@@ -80,8 +80,8 @@ struct InterlockLimits {
   static constexpr double kStopPlanShare = 0.85;
   [[nodiscard]] StopLimits stop_limits() const noexcept {
     const double ceiling = kStopPlanShare * stop_accel_limit_m_s2;
-    return {std::min(stop_accel_min_m_s2, ceiling), ceiling, stop_accel_max_m_s2,
-            stop_jerk_m_s3, stop_jerk_max_m_s3};
+    return {std::min(stop_accel_min_m_s2, ceiling), ceiling, stop_accel_max_m_s2, stop_jerk_m_s3,
+            stop_jerk_max_m_s3};
   }
   /// Throws std::invalid_argument naming the offending values: non-finite or non-positive
   /// limits, a stroke limit not strictly inside `end_stop_m` minus stop_margin_m,
@@ -135,20 +135,43 @@ class InterlockChecker {
   /// fit the preallocated buffer. RT-safe.
   bool arm(const InterlockLimits& limits, double dt_s, bool frozen_applies = true) noexcept;
   /// The first non-finite measurement as a kSensor trip, or kNone. RT-safe.
-  [[nodiscard]] static Trip non_finite(const io::Measurements& m) noexcept;
+  [[nodiscard]] static Trip non_finite(const io::Measurements& m) noexcept {
+    return all_finite(m) ? Trip{} : first_non_finite(m);
+  }
   /// A reading that cannot be used at all: the I/O link failed (kIo, before anything else:
   /// a failed link hands out NaN readings, which are the link's fault, not a sensor's), else
   /// non_finite(). RT-safe.
-  [[nodiscard]] static Trip unusable(const io::Measurements& m) noexcept;
+  [[nodiscard]] static Trip unusable(const io::Measurements& m) noexcept {
+    return !m.io_fault && all_finite(m) ? Trip{} : first_unusable(m);
+  }
   /// Checks in a fixed order (sensor sanity first, since every other check reads sensors)
   /// and returns the first failure, or kNone. RT-safe.
-  [[nodiscard]] Trip check(const io::Measurements& m, const InterlockInputs& in) noexcept;
+  [[nodiscard]] Trip check(const io::Measurements& m, const InterlockInputs& in) noexcept {
+    const Trip t = unusable(m);
+    return t.tripped() ? t : check_usable(m, in);
+  }
+  /// check() of a reading unusable() has passed already (the cycle tested it first): the
+  /// same trips, without testing the reading twice. RT-safe.
+  [[nodiscard]] Trip check_usable(const io::Measurements& m, const InterlockInputs& in) noexcept;
   /// Current sliding-window RMS of a_ref - a (m/s^2); the window's sum of squares divided by
   /// the full window length, so it reads low (never falsely high) while the window fills.
   [[nodiscard]] double rms_error_m_s2() const noexcept;
   [[nodiscard]] std::size_t max_window_samples() const noexcept { return capacity_; }
 
  private:
+  // x - x is +0 for every finite x and NaN for an infinity or a NaN, so one sum says whether
+  // every channel is finite; the ordered scans below name the one that is not.
+  static bool all_finite(const io::Measurements& m) noexcept {
+    const double z = ((m.x_m - m.x_m) + (m.a_m_s2 - m.a_m_s2)) +
+                     ((m.spool_m - m.spool_m) + (m.p1_pa - m.p1_pa)) +
+                     ((m.p2_pa - m.p2_pa) + (m.ps_pa - m.ps_pa)) +
+                     ((m.pr_pa - m.pr_pa) + (m.load_cell_n - m.load_cell_n)) +
+                     (m.valve_cmd_v - m.valve_cmd_v);
+    return z == 0.0;
+  }
+  static Trip first_non_finite(const io::Measurements& m) noexcept;
+  static Trip first_unusable(const io::Measurements& m) noexcept;
+
   InterlockLimits limits_{};
   double dt_s_ = 1e-4;
   std::unique_ptr<double[]> window_;

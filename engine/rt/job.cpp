@@ -25,6 +25,16 @@ double level_db_to_scale(double level_db) {
 
 const char* to_string(StopMode m) noexcept { return enum_name(m); }
 
+std::size_t cycles_of(double seconds, double dt_s) noexcept {
+  const double n = std::ceil(seconds / dt_s - 1e-9);
+  return n < 1.0 ? 1 : static_cast<std::size_t>(n);
+}
+
+double taper_down(std::size_t k, std::size_t n) noexcept {
+  if (k >= n) return 0.0;
+  return 0.5 * (1.0 + std::cos(std::numbers::pi * static_cast<double>(k) / static_cast<double>(n)));
+}
+
 void StopParams::validate() const {
   gains.validate();
   const struct {
@@ -135,6 +145,17 @@ void Job::prepare(double dt_s, double end_stop_m) {
     d_ref_block_min[b] = std::min(d_ref_block_min[b], setpoints[i].d_ref_m);
     d_ref_block_max[b] = std::max(d_ref_block_max[b], setpoints[i].d_ref_m);
   }
+  d_ref_min_m = *std::min_element(d_ref_block_min.begin(), d_ref_block_min.end());
+  d_ref_max_m = *std::max_element(d_ref_block_max.begin(), d_ref_block_max.end());
+  // The fade's gains once, so that the cycle looks up what it would compute (a cosine per
+  // block of the excursion, ~20 of them for a 0.5 s fade, cost more than the plant's step).
+  const std::size_t fade = cycles_of(limits.abort_fade_s, dt_s);
+  fade_table.clear();
+  if (fade <= kFadeTableMax) {
+    fade_table.resize(fade);
+    for (std::size_t k = 0; k < fade; ++k) fade_table[k] = taper_down(k, fade);
+  }
+  fade_table.shrink_to_fit();
   r.samples = 0;
   status = JobStatus::kPending;
   abort = AbortInfo{};
@@ -142,7 +163,7 @@ void Job::prepare(double dt_s, double end_stop_m) {
   cycles_executed = 0;
 }
 
-double Job::envelope(std::size_t n, double dt_s) const noexcept {
+double Job::faded_envelope(std::size_t n, double dt_s) const noexcept {
   const std::size_t total = setpoints.size();
   if (n >= total) return 0.0;
   double w = level_scale;
@@ -159,7 +180,7 @@ double Job::envelope(std::size_t n, double dt_s) const noexcept {
 }
 
 void Job::reference_excursion(std::size_t n, std::size_t count, double& lo_m,
-                             double& hi_m) const noexcept {
+                              double& hi_m) const noexcept {
   lo_m = hi_m = 0.0;
   if (count == 0 || d_ref_block_min.empty() || n >= setpoints.size()) return;
   const std::size_t last = std::min(n + count - 1, setpoints.size() - 1);
@@ -167,9 +188,7 @@ void Job::reference_excursion(std::size_t n, std::size_t count, double& lo_m,
   for (std::size_t b = n / kEnvelopeBlock; b <= last / kEnvelopeBlock; ++b) {
     // The fade only falls: its value where the block enters the window bounds the block.
     const std::size_t first = std::max(n, b * kEnvelopeBlock);
-    const double g =
-        0.5 * (1.0 + std::cos(std::numbers::pi * static_cast<double>(first - n) /
-                              static_cast<double>(count)));
+    const double g = fade_gain(first - n, count);
     lo_m = std::min(lo_m, g * k * d_ref_block_min[b]);
     hi_m = std::max(hi_m, g * k * d_ref_block_max[b]);
   }

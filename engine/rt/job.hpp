@@ -30,6 +30,12 @@ enum class JobStatus : std::uint8_t { kPending, kCompleted, kAborted, kFailed, k
 /// Linear amplitude factor of a level in dB (0 dB = 1, -6 dB ~ 0.501, +6 dB ~ 1.995).
 [[nodiscard]] double level_db_to_scale(double level_db);
 
+/// Whole cycles that `seconds` takes at dt_s, at least 1 (the phases of a stop). RT-safe.
+[[nodiscard]] std::size_t cycles_of(double seconds, double dt_s) noexcept;
+
+/// The abort fade's cosine taper, 1 -> 0 over n cycles: 0.5 (1 + cos(pi k / n)), 0 from k = n.
+[[nodiscard]] double taper_down(std::size_t k, std::size_t n) noexcept;
+
 /// How a stop after a trip or an abort is tracked and ended (issue 12; the planner is
 /// rt::plan_stop, the laws rt::StopGains). Sequence:
 /// (1) stopping: from the state at the trip, the planned jerk-limited deceleration to rest,
@@ -106,8 +112,9 @@ struct AbortInfo {
   double settled_t_s = 0.0;   ///< plant time at which the settle phase ended
   StopMode mode = StopMode::kDriveCut;
   StopActuation actuation = StopActuation::kValve;
-  StopFit fit = StopFit::kPreferred;  ///< how the plan fitted the stroke (above_limit(): it says so)
-  double planned_decel_m_s2 = 0.0;    ///< peak |a| of the planned stop
+  StopFit fit =
+      StopFit::kPreferred;          ///< how the plan fitted the stroke (above_limit(): it says so)
+  double planned_decel_m_s2 = 0.0;  ///< peak |a| of the planned stop
   double planned_duration_s = 0.0;
 };
 
@@ -133,7 +140,7 @@ struct Job {
   double end_stop_m = 0.1502;  ///< +/- v0/Aw, set by prepare(): a stop's hard bound
   /// Crossover of the cycle's one velocity estimate (shared by controller, interlocks, stop).
   double velocity_crossover_hz = 2.0;
-  std::optional<Pacing> pacing;        ///< per-job override of the loop's pacing
+  std::optional<Pacing> pacing;  ///< per-job override of the loop's pacing
   /// Runs on the loop thread before the first cycle and outside the timed cycles (e.g. reset
   /// and reseed a SimulatedPlant). May be non-RT; must not throw.
   std::function<void(io::Plant&)> on_start;
@@ -144,6 +151,13 @@ struct Job {
   static constexpr std::size_t kEnvelopeBlock = 256;
   std::vector<double> d_ref_block_min;
   std::vector<double> d_ref_block_max;
+  /// min(0, d_ref) and max(0, d_ref) over all setpoints (prepare()), unscaled.
+  double d_ref_min_m = 0.0;
+  double d_ref_max_m = 0.0;
+  /// taper_down(k, fade_cycles) for k < fade_cycles = cycles_of(limits.abort_fade_s, dt_s)
+  /// (prepare(), up to kFadeTableMax entries): the same values, looked up in the cycle.
+  static constexpr std::size_t kFadeTableMax = std::size_t{1} << 16;
+  std::vector<double> fade_table;
 
   // Written by the loop.
   JobStatus status = JobStatus::kPending;
@@ -158,13 +172,34 @@ struct Job {
   /// Upper bound of the cycles this job can take (tracking + stop + centering + null ramp).
   [[nodiscard]] std::size_t max_cycles(double dt_s) const;
   /// Scale x fade envelope at setpoint index n (0 outside the sequence). RT-safe.
-  [[nodiscard]] double envelope(std::size_t n, double dt_s) const noexcept;
+  [[nodiscard]] double envelope(std::size_t n, double dt_s) const noexcept {
+    if (fade_in_s == 0.0 && fade_out_s == 0.0) return n < setpoints.size() ? level_scale : 0.0;
+    return faded_envelope(n, dt_s);
+  }
   /// Range of the reference's displacement faded from setpoint n over `count` cycles,
   /// g(k) level_scale d_ref(n + k) with g the abort fade's cosine (0 included: it ends at 0),
   /// bounded from the block envelopes: a little wider than exact, and at most ~20 blocks of
   /// work for a 0.5 s fade. RT-safe.
   void reference_excursion(std::size_t n, std::size_t count, double& lo_m,
                            double& hi_m) const noexcept;
+
+ private:
+  [[nodiscard]] double faded_envelope(std::size_t n, double dt_s) const noexcept;
+
+ public:
+  /// Bounds of reference_excursion() for any n and count: level_scale times min(0, d_ref) and
+  /// max(0, d_ref) over the whole drive. lo_m <= every excursion's lo and hi_m >= every
+  /// excursion's hi, in floating point too (the fade is in [0, 1] and rounding is monotone).
+  void reference_reach(double& lo_m, double& hi_m) const noexcept {
+    const double k = level_scale < 0.0 ? -level_scale : level_scale;
+    lo_m = k * d_ref_min_m;
+    hi_m = k * d_ref_max_m;
+  }
+  /// taper_down(k, count), from fade_table when count is the one it was made for. RT-safe.
+  [[nodiscard]] double fade_gain(std::size_t k, std::size_t count) const noexcept {
+    if (count != fade_table.size()) return taper_down(k, count);
+    return k < count ? fade_table[k] : 0.0;
+  }
 };
 
 }  // namespace shakelab::rt

@@ -26,17 +26,6 @@ bool drive_active(const control::Setpoint& s) noexcept {
   return s.a_ref_m_s2 != 0.0 || s.dp_des_n_s != 0.0 || s.u_ff_v != 0.0 || s.d_ref_m != 0.0;
 }
 
-// 1 -> 0 over n cycles: 0.5*(1 + cos(pi*k/n)).
-double taper_down(std::size_t k, std::size_t n) noexcept {
-  if (k >= n) return 0.0;
-  return 0.5 * (1.0 + std::cos(std::numbers::pi * static_cast<double>(k) / static_cast<double>(n)));
-}
-
-std::size_t cycles_of(double seconds, double dt_s) noexcept {
-  const double n = std::ceil(seconds / dt_s - 1e-9);
-  return n < 1.0 ? 1 : static_cast<std::size_t>(n);
-}
-
 bool same_bits(double a, double b) noexcept {
   return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
 }
@@ -107,10 +96,8 @@ double JobRunner::progress() const noexcept {
   return static_cast<double>(job_->samples_executed) / static_cast<double>(job_->setpoints.size());
 }
 
-JobRunner::Sense JobRunner::sense(const io::Plant& plant) noexcept {
-  Sense s;
-  s.m = plant.read();
-  s.failed = InterlockChecker::unusable(s.m);
+JobRunner::Sense JobRunner::sense(const io::Measurements& m) noexcept {
+  Sense s{m, {}, InterlockChecker::unusable(m)};
   // Before a trip, a failure seen now is this cycle's trip: its stop mode decides already
   // what the estimate may use. After it, the stop's mode does.
   const StopMode mode =
@@ -118,7 +105,6 @@ JobRunner::Sense JobRunner::sense(const io::Plant& plant) noexcept {
           ? (s.failed.tripped() && job_ != nullptr ? mode_for(s.failed, *job_, s.m)
                                                    : StopMode::kWithReference)
           : job_->abort.mode;
-  const io::Measurements& m = s.m;
   const bool x_ok =
       std::isfinite(m.x_m) && mode != StopMode::kNoPosition && mode != StopMode::kNull;
   const bool a_ok =
@@ -166,13 +152,23 @@ double JobRunner::track(const Sense& s, int overrun_streak, CycleReport& report,
     // the fading reference still moves the table (see begin_stop).
     const double end =
         braking_stop_position_m(j.limits, s.m.x_m - sp.d_ref_m, s.fb.v_m_s - sp.v_ref_m_s);
+    // The stroke interlock only compares this range with the stroke limit. The drive's whole
+    // reach bounds the fading reference's (Job::reference_reach), so while that bound stays
+    // inside the limit the exact range trips nothing either and need not be computed (it
+    // takes a look-up per block of the fade, ~20); near the limit it is, as always.
     double lo = 0.0, hi = 0.0;
-    j.reference_excursion(n, fade_cycles_, lo, hi);
+    j.reference_reach(lo, hi);
     in.stop_range_given = true;
     in.stop_lo_m = std::min(s.m.x_m, end + lo);
     in.stop_hi_m = std::max(s.m.x_m, end + hi);
+    const double stroke = j.limits.stroke_limit_m;
+    if (!(in.stop_hi_m <= stroke && in.stop_lo_m >= -stroke)) {
+      j.reference_excursion(n, fade_cycles_, lo, hi);
+      in.stop_lo_m = std::min(s.m.x_m, end + lo);
+      in.stop_hi_m = std::max(s.m.x_m, end + hi);
+    }
   }
-  Trip trip = s.failed.tripped() ? s.failed : checker_.check(s.m, in);
+  Trip trip = s.failed.tripped() ? s.failed : checker_.check_usable(s.m, in);
   // A controller answering NaN is treated as a failed signal, like a NaN sensor.
   if (!trip.tripped() && !std::isfinite(u_ctrl)) {
     trip = {TripReason::kSensor, u_ctrl, 0.0, SensorChannel::kValveCmd};
@@ -280,7 +276,7 @@ double JobRunner::stop_command(const Sense& s, const MotionPoint& ff,
   // Through the job's own controller: its references become the whole target, so that its
   // own loops (a TVC) pull the same way as the stop's, less the drift it had at the trip,
   // released over the fade (no step in what its loops see).
-  const double hold = taper_down(since_trip_, fade_cycles_);
+  const double hold = j.fade_gain(since_trip_, fade_cycles_);
   control::Setpoint sp = ref;
   sp.d_ref_m = target.x_m - hold * drift_x_;
   sp.v_ref_m_s = target.v_m_s - hold * drift_v_;
@@ -302,7 +298,7 @@ double JobRunner::stop(const Sense& s, double& aref) noexcept {
   if (j.abort.mode == StopMode::kWithReference) {
     const std::size_t idx = fade_index_ + k;
     if (idx < j.setpoints.size()) {
-      ref = scaled(j.setpoints[idx], j.envelope(idx, dt_s_) * taper_down(k, fade_cycles_));
+      ref = scaled(j.setpoints[idx], j.envelope(idx, dt_s_) * j.fade_gain(k, fade_cycles_));
     }
   }
   aref = ref.a_ref_m_s2;
@@ -480,7 +476,8 @@ CycleReport JobRunner::step(io::Plant& plant, int overrun_streak,
     return report;
   }
   Job& j = *job_;
-  const Sense s = sense(plant);
+  const io::Measurements m = plant.read();
+  const Sense s = sense(m);
   if (phase_ != CyclePhase::kTracking) ++since_trip_;
   double aref = 0.0;
   double u = 0.0;
@@ -545,9 +542,7 @@ void JobRunner::idle_step(io::Plant& plant, const IdleHold& idle, bool hold,
   }
   u = std::clamp(u, -idle.valve_limit_v, idle.valve_limit_v);
   plant.write(u);
-  Sense s;
-  s.m = m;
-  record_and_publish(s, 0.0, u, out);
+  record_and_publish(Sense{m, {}, {}}, 0.0, u, out);
   plant.advance();
 }
 

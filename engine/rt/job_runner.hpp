@@ -64,11 +64,11 @@ class JobRunner {
  private:
   /// One cycle's inputs: measurements, what can be trusted of them, the velocity estimate.
   struct Sense {
-    io::Measurements m;
-    StopFeedback fb;  ///< x, v, a (or substitutes) for the stop laws
-    Trip failed;      ///< a non-finite reading this cycle (kSensor), else kNone
+    const io::Measurements& m;  ///< the cycle's reading, held by step()
+    StopFeedback fb;            ///< x, v, a (or substitutes) for the stop laws
+    Trip failed;                ///< a non-finite reading this cycle (kSensor), else kNone
   };
-  Sense sense(const io::Plant& plant) noexcept;
+  Sense sense(const io::Measurements& m) noexcept;
   [[nodiscard]] double track(const Sense& s, int overrun_streak, CycleReport& report,
                              double& aref) noexcept;
   void begin_stop(const Trip& trip, Sense& s, const control::Setpoint& sp) noexcept;

@@ -89,5 +89,61 @@ TEST(Envelope, AppliedToTheWholeSetpointInARun) {
   EXPECT_EQ(job->samples_executed, 5000u);
 }
 
+// The cycle looks the abort fade's gains up (Job::fade_table) instead of taking a cosine per
+// block of the reference's excursion: the same bits, and the cosine for any other length.
+TEST(FadeTable, TheCosineTaperBitForBit) {
+  auto job = testing::make_job(
+      3, 20000,
+      [](double t) {
+        return control::Setpoint{0, 0.01 * std::sin(t), 0, 0, 0};
+      },
+      std::make_unique<testing::FeedForwardOnly>());
+  job->limits.abort_fade_s = 0.5;
+  job->prepare(kDt, ToyPlant::kEndStop);
+  const std::size_t fade = cycles_of(0.5, kDt);
+  ASSERT_EQ(fade, 5000u);
+  ASSERT_EQ(job->fade_table.size(), fade);
+  for (std::size_t k = 0; k < fade + 3; ++k) {
+    ASSERT_EQ(job->fade_gain(k, fade), taper_down(k, fade)) << k;
+    ASSERT_EQ(job->fade_gain(k, 77), taper_down(k, 77)) << k;
+  }
+  EXPECT_EQ(job->fade_gain(0, fade), 1.0);
+  EXPECT_EQ(job->fade_gain(fade, fade), 0.0);
+  EXPECT_NEAR(job->fade_gain(fade / 2, fade), 0.5, 1e-15);
+}
+
+// The stroke interlock skips the exact excursion while the drive's whole reach keeps the stop
+// inside the stroke: that is only sound if the reach bounds every excursion, rounding included.
+TEST(ReferenceReach, BoundsEveryExcursionOfTheFade) {
+  for (double scale : {1.0, 0.37, 2.5}) {
+    auto job = testing::make_job(
+        4, 30000,
+        [](double t) {
+          return control::Setpoint{0, 0.03 * std::sin(7.0 * t) + 0.011 * std::sin(53.0 * t) - 0.004,
+                                   0, 0, 0};
+        },
+        std::make_unique<testing::FeedForwardOnly>());
+    job->level_scale = scale;
+    job->prepare(kDt, ToyPlant::kEndStop);
+    double rlo = 0.0, rhi = 0.0;
+    job->reference_reach(rlo, rhi);
+    EXPECT_LT(rlo, 0.0);
+    EXPECT_GT(rhi, 0.0);
+    const std::size_t fade = cycles_of(job->limits.abort_fade_s, kDt);
+    double widest_lo = 0.0, widest_hi = 0.0;
+    for (std::size_t n = 0; n < job->setpoints.size(); n += 7) {
+      double lo = 0.0, hi = 0.0;
+      job->reference_excursion(n, fade, lo, hi);
+      ASSERT_LE(rlo, lo) << n;
+      ASSERT_GE(rhi, hi) << n;
+      widest_lo = std::min(widest_lo, lo);
+      widest_hi = std::max(widest_hi, hi);
+    }
+    // The bound is the drive's own extreme (the fade starts at 1), not a loose one.
+    EXPECT_NEAR(widest_lo, rlo, 1e-3 * scale);
+    EXPECT_NEAR(widest_hi, rhi, 1e-3 * scale);
+  }
+}
+
 }  // namespace
 }  // namespace shakelab::rt

@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <iterator>
+#include <utility>
+
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -164,6 +167,44 @@ TEST(InterlockChecker, NonFiniteMeasurementIsASensorTrip) {
   m = at_rest();
   m.a_m_s2 = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(c.check(m, {}).channel, SensorChannel::kAcceleration);
+}
+
+// unusable() tests every channel at once (one sum of x - x) before it scans in order: every
+// channel, every kind of non-finite value, and the first one in the scan's order when several.
+TEST(InterlockChecker, EveryNonFiniteChannelIsNamedInScanOrder) {
+  const std::pair<double io::Measurements::*, SensorChannel> order[] = {
+      {&io::Measurements::x_m, SensorChannel::kDisplacement},
+      {&io::Measurements::a_m_s2, SensorChannel::kAcceleration},
+      {&io::Measurements::spool_m, SensorChannel::kSpool},
+      {&io::Measurements::p1_pa, SensorChannel::kP1},
+      {&io::Measurements::p2_pa, SensorChannel::kP2},
+      {&io::Measurements::ps_pa, SensorChannel::kPs},
+      {&io::Measurements::pr_pa, SensorChannel::kPr},
+      {&io::Measurements::load_cell_n, SensorChannel::kLoadCell},
+      {&io::Measurements::valve_cmd_v, SensorChannel::kValveCmd}};
+  const double bad[] = {std::numeric_limits<double>::quiet_NaN(),
+                        std::numeric_limits<double>::infinity(),
+                        -std::numeric_limits<double>::infinity()};
+  EXPECT_FALSE(InterlockChecker::unusable(at_rest()).tripped());
+  io::Measurements big = at_rest();
+  for (const auto& [field, channel] : order) big.*field = -std::numeric_limits<double>::max();
+  EXPECT_FALSE(InterlockChecker::unusable(big).tripped()) << "finite, however large";
+  for (std::size_t i = 0; i < std::size(order); ++i) {
+    for (double v : bad) {
+      io::Measurements m = at_rest();
+      m.*order[i].first = v;
+      Trip t = InterlockChecker::unusable(m);
+      EXPECT_EQ(t.reason, TripReason::kSensor);
+      EXPECT_EQ(t.channel, order[i].second) << i << " " << v;
+      EXPECT_EQ(InterlockChecker::non_finite(m).channel, order[i].second);
+      // A later channel failing too does not change which is named.
+      if (i + 1 < std::size(order)) m.*order[i + 1].first = v;
+      EXPECT_EQ(InterlockChecker::unusable(m).channel, order[i].second);
+      // A failed link comes before any sensor.
+      m.io_fault = true;
+      EXPECT_EQ(InterlockChecker::unusable(m).reason, TripReason::kIo);
+    }
+  }
 }
 
 TEST(InterlockChecker, FrozenSignalTripsOnlyWhileTheDriveIsActive) {
