@@ -3,14 +3,23 @@
 10 kHz, (a) with nothing else attached (the control, measured in the same invocation), (b) with
 N WebSocket telemetry clients at 1 kHz (default 50, python3-websockets, spread over --procs
 processes so that the readers keep up) and a REST load at a fixed rate (default 1,000 GET/s of
-/api/v1/table, Debian's wrk with a Lua delay() pacing each connection). Each scenario runs on a
+/api/v1/table, Debian's wrk with a Lua delay() pacing each connection, the delay corrected for
+the request's own time by a short calibration against the same server). Each scenario runs on a
 fresh server so the loop figures of GET /api/v1/table cover that run only. Prints the p99 REST
 latency (wrk's latency distribution), the frames and dropped frames of every reading client,
 and the loop's overruns and wake-up lateness in both scenarios. Issue 17's goals: p99 REST
 < 5 ms, no dropped frame at any client, overruns no higher than the control's.
 
   /usr/bin/python3 tests/bench/bench_server_telemetry.py [--duration 60] [--clients 50]
-      [--rest-rate 1000] [--procs 2]         (SHAKELAB_BIN=... to choose the binary)
+      [--rest-rate 1000] [--wrk-connections 50] [--calibrate 3] [--procs 2]
+      (SHAKELAB_BIN=... to choose the binary; --duration is each scenario's run length, s)
+
+Pacing: wrk's delay() is the pause between a connection's response and its next request, so a
+fixed connections/rate pause gives less than the rate (899 req/s of 1,000: each period is the
+pause plus the request's own time). The script first runs wrk for --calibrate seconds at that
+pause, takes the request's own time from the rate achieved (connections/rate_achieved - pause),
+and runs the load with the pause less that time; the fractional part of the pause (delay() is
+in whole milliseconds) is dithered. The achieved rate is printed next to the asked one.
 
 On a 2-core machine the clients and wrk compete with the server for CPU; the script prints the
 load average before and after so that a loaded run can be told apart.
@@ -49,7 +58,11 @@ def prepare(duration_s: float) -> Server:
 
 WRK_LUA = """
 wrk.headers["Authorization"] = "Bearer {token}"
-function delay() return {delay_ms} end
+local whole, frac = {whole_ms}, {frac}
+function delay()
+  if math.random() < frac then return whole + 1 end
+  return whole
+end
 """
 
 
@@ -61,15 +74,39 @@ def wrk_latency_ms(text: str, pct: str) -> float | None:
     return float(m.group(1)) * {"us": 1e-3, "ms": 1.0, "s": 1e3}[m.group(2)]
 
 
-def start_wrk(s: Server, rate: float, connections: int, seconds: float, workdir: Path):
-    """wrk at about `rate` requests/s: each connection waits connections/rate s between
-    requests (wrk's delay(); the achieved rate is what wrk reports)."""
+def start_wrk(s: Server, pause_ms: float, connections: int, seconds: float, workdir: Path):
+    """wrk with `connections` connections, each pausing pause_ms between a response and its
+    next request (wrk's delay(), whole milliseconds dithered to the fraction asked)."""
     lua = workdir / "pace.lua"
-    lua.write_text(WRK_LUA.format(token=s.token, delay_ms=max(0, round(1000 * connections / rate))))
+    pause_ms = max(0.0, pause_ms)
+    whole = int(pause_ms)
+    lua.write_text(WRK_LUA.format(token=s.token, whole_ms=whole, frac=f"{pause_ms - whole:.4f}"))
     return subprocess.Popen(["wrk", "-t1", f"-c{connections}", f"-d{max(1, round(seconds))}s",
                              "--latency", "--timeout", "5s", "-s", str(lua),
                              s.url + "/api/v1/table"],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def wrk_rate(text: str) -> float | None:
+    m = re.search(r"^Requests/sec:\s+([\d.]+)", text, re.M)
+    return float(m.group(1)) if m else None
+
+
+def paced_pause_ms(s: Server, rate: float, connections: int, seconds: float,
+                   workdir: Path) -> tuple[float, float | None]:
+    """The pause that gives `rate` requests/s over `connections`: a connection's period is
+    connections/rate, of which the request itself takes connections/achieved - pause at the
+    uncorrected pause (measured for `seconds` against this server). Returns (pause, the
+    calibration's achieved rate)."""
+    period_ms = 1000.0 * connections / rate
+    if seconds <= 0:
+        return period_ms, None
+    out = start_wrk(s, period_ms, connections, seconds, workdir).communicate(timeout=seconds + 60)[0]
+    achieved = wrk_rate(out)
+    if not achieved:
+        return period_ms, None
+    own_ms = max(0.0, 1000.0 * connections / achieved - period_ms)
+    return period_ms - own_ms, achieved
 
 
 def reader_process(ws_base: str, token: str, clients: int, ready, stop, out):
@@ -97,10 +134,12 @@ def reader_process(ws_base: str, token: str, clients: int, ready, stop, out):
 
 
 def scenario(duration_s: float, clients: int, rest_rate: float, procs: int,
-             wrk_connections: int) -> dict:
+             wrk_connections: int, calibrate_s: float) -> dict:
     s = prepare(duration_s)
     work = Path(tempfile.mkdtemp(prefix="shakelab-bench-wrk-"))
     try:
+        pause_ms, calibration_rps = (paced_pause_ms(s, rest_rate, wrk_connections, calibrate_s, work)
+                                     if rest_rate > 0 else (0.0, None))
         before = s.get("/api/v1/table")["loop"]
         ctx = multiprocessing.get_context("spawn")
         stop, out = ctx.Event(), ctx.Queue()
@@ -117,7 +156,7 @@ def scenario(duration_s: float, clients: int, rest_rate: float, procs: int,
                 raise RuntimeError("telemetry readers did not connect")
         t0 = time.monotonic()
         run_id = s.start_run(s.bench_spec, 1, "realtime")
-        wrk = start_wrk(s, rest_rate, wrk_connections, duration_s, work) if rest_rate > 0 else None
+        wrk = start_wrk(s, pause_ms, wrk_connections, duration_s, work) if rest_rate > 0 else None
         run = s.wait("runs", run_id, duration_s * 5 + 60)
         wall = time.monotonic() - t0
         wrk_out = wrk.communicate(timeout=duration_s + 60)[0] if wrk else ""
@@ -127,13 +166,13 @@ def scenario(duration_s: float, clients: int, rest_rate: float, procs: int,
         for pr, _ in readers:
             pr.join(60)
         after = s.get("/api/v1/table")["loop"]
-        rps = re.search(r"^Requests/sec:\s+([\d.]+)", wrk_out, re.M)
         return {"status": run["status"], "wall_s": wall, "run_s": run["metrics"]["duration_s"],
                 "lateness_us": after["lateness_us"], "compute_us": after["compute_us"],
                 "overruns": after["overruns"] - before["overruns"],
                 "longest_overrun_burst": after["longest_overrun_burst"],
                 "paced_cycles": after.get("paced_cycles"), "clients": rows,
-                "rest_rps": float(rps.group(1)) if rps else None,
+                "rest_rps": wrk_rate(wrk_out), "rest_pause_ms": pause_ms,
+                "rest_calibration_rps": calibration_rps,
                 "rest_p50_ms": wrk_latency_ms(wrk_out, "50%"),
                 "rest_p99_ms": wrk_latency_ms(wrk_out, "99%"),
                 "rest_non2xx": re.findall(r"Non-2xx or 3xx responses: (\d+)", wrk_out),
@@ -148,7 +187,10 @@ def main():
     ap.add_argument("--duration", type=float, default=60.0, help="run length, s (each scenario)")
     ap.add_argument("--clients", type=int, default=50, help="telemetry readers at 1 kHz")
     ap.add_argument("--rest-rate", type=float, default=1000.0, help="REST requests/s (wrk)")
-    ap.add_argument("--wrk-connections", type=int, default=10)
+    ap.add_argument("--wrk-connections", type=int, default=50,
+                    help="wrk connections (more: a finer pause per connection)")
+    ap.add_argument("--calibrate", type=float, default=3.0,
+                    help="seconds of wrk that measure the request's own time (0: no correction)")
     ap.add_argument("--procs", type=int, default=2, help="processes the readers are spread over")
     a = ap.parse_args()
     if not shutil.which("wrk"):
@@ -158,7 +200,7 @@ def main():
     for name, c, rate in (("control: no clients", 0, 0.0),
                           (f"{a.clients} ws clients @1kHz + REST {a.rest_rate:g}/s", a.clients,
                            a.rest_rate)):
-        r = scenario(a.duration, c, rate, max(1, a.procs), a.wrk_connections)
+        r = scenario(a.duration, c, rate, max(1, a.procs), a.wrk_connections, a.calibrate)
         results.append(r)
         lat = r["lateness_us"]
         print(f"[{name}] {r['status']} run {r['run_s']:.1f} s in {r['wall_s']:.1f} s wall, "
@@ -170,7 +212,10 @@ def main():
               f"max {cu['max']:.1f}")
         print(f"  overruns {r['overruns']}  longest burst {r['longest_overrun_burst']}")
         if rate > 0:
-            print(f"  REST: {r['rest_rps']} req/s achieved, p50 {r['rest_p50_ms']} ms, "
+            print(f"  REST pacing: {a.wrk_connections} connections, pause {r['rest_pause_ms']:.2f} ms"
+                  f" (uncorrected {1000.0 * a.wrk_connections / rate:.2f} ms gave "
+                  f"{r['rest_calibration_rps']} req/s in calibration)")
+            print(f"  REST: {r['rest_rps']} req/s achieved of {rate:g} asked, p50 {r['rest_p50_ms']} ms, "
                   f"p99 {r['rest_p99_ms']} ms, non-2xx {r['rest_non2xx'] or 0}")
         if c > 0:
             frames = [f for f, _ in r["clients"]]
