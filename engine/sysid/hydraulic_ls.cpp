@@ -189,7 +189,9 @@ HydraulicEstimate identify_hydraulics(const IdentificationRecord& rec,
   std::vector<double> yhat_start(static_cast<std::size_t>(rec.blocks), 0.0);
   for (int pass = 0; pass <= iv_passes; ++pass) {
     const bool iv = pass > 0;
-    row1 = {};
+    // Row 1 (the rod) and its signals (a, Fp) do not involve the spool instrument, the one thing
+    // an instrumental-variable pass changes: its sums are the first pass's, summed once.
+    if (!iv) row1 = {};
     row2 = {};
     row3 = {};
     // Instrument for the spool: its noise-free response to the command under the previous
@@ -226,6 +228,7 @@ HydraulicEstimate identify_hydraulics(const IdentificationRecord& rec,
       if (filter) {
         for (auto* sig : {&w.v, &w.dp, &w.y, &w.a, &w.fp, &w.u, &w.yh}) {
           if (sig == &w.yh && !iv) continue;
+          if ((sig == &w.a || sig == &w.fp) && iv) continue;  // row 1's alone, summed in pass 0
           lowpass_block(sig->data(), n, dt, opt.lowpass_hz, w.fft, w.spec, w.buf);
         }
       }
@@ -235,9 +238,6 @@ HydraulicEstimate identify_hydraulics(const IdentificationRecord& rec,
       const bool v_at_half = opt.velocity == VelocityEstimate::kDifference;
       for (std::size_t i = edge; i + 1 + edge < n; ++i) {
         const double vm = v_at_half ? w.v[i] : 0.5 * (w.v[i] + w.v[i + 1]);
-        const double am = 0.5 * (w.a[i] + w.a[i + 1]);
-        const double dpm = 0.5 * (w.dp[i] + w.dp[i + 1]);
-        const double fpm = 0.5 * (w.fp[i] + w.fp[i + 1]);
         const double ddp = (w.dp[i + 1] - w.dp[i]) / dt;
         const double ym = 0.5 * (w.y[i] + w.y[i + 1]);
         const double yhm = 0.5 * (w.yh[i] + w.yh[i + 1]);
@@ -249,7 +249,12 @@ HydraulicEstimate identify_hydraulics(const IdentificationRecord& rec,
         // and tau by +1.4 % on the paper's noisy identification (+1.7 % and +2.2 % with the
         // shaped drive, whose spool content is higher) and so the FL force gain in 1-10 Hz.
         const double um = w.u[i];
-        row1.add(Eigen::Vector3d(vm, dpm, fpm), am);  // Eq 23 row 1
+        if (!iv) {
+          const double am = 0.5 * (w.a[i] + w.a[i + 1]);
+          const double dpm = 0.5 * (w.dp[i] + w.dp[i + 1]);
+          const double fpm = 0.5 * (w.fp[i] + w.fp[i + 1]);
+          row1.add(Eigen::Vector3d(vm, dpm, fpm), am);  // Eq 23 row 1
+        }
         if (iv) {
           row2.add(Eigen::Vector2d(vm, yhm), Eigen::Vector2d(vm, ym), ddp);  // Eq 23 row 2
           row3.add(Eigen::Vector2d(yhm, um), Eigen::Vector2d(ym, um), dy);   // Eq 23 row 3

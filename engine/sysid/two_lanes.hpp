@@ -8,6 +8,24 @@
 
 namespace shakelab::sysid {
 
+/// The calling thread runs every block itself while a SerialBlocks lives on it: the serial code
+/// the two lanes replace (same calls in the same order, so the same results bit for bit), for
+/// benchmarks' baselines and for the test that holds the two to the same bits.
+class SerialBlocks {
+ public:
+  SerialBlocks() noexcept : was_(active()) { active() = true; }
+  ~SerialBlocks() { active() = was_; }
+  SerialBlocks(const SerialBlocks&) = delete;
+  SerialBlocks& operator=(const SerialBlocks&) = delete;
+  [[nodiscard]] static bool& active() noexcept {
+    thread_local bool serial = false;
+    return serial;
+  }
+
+ private:
+  bool was_;
+};
+
 /// For b = 0..blocks-1: prepare(b, lane) with lane = b % 2 (each lane owns its own buffers and
 /// FFT plan, so the two lanes share nothing writable), then consume(b, lane) in block order on
 /// the calling thread. prepare(b + 1, 1) runs on a second thread while the caller runs
@@ -15,6 +33,13 @@ namespace shakelab::sysid {
 /// lanes have stopped. If no thread can be started the pair runs serially (same results).
 template <class Prepare, class Consume>
 void for_each_block_two_lanes(int blocks, Prepare&& prepare, Consume&& consume) {
+  if (SerialBlocks::active()) {
+    for (int b = 0; b < blocks; ++b) {
+      prepare(b, b % 2);
+      consume(b, b % 2);
+    }
+    return;
+  }
   for (int b = 0; b < blocks; b += 2) {
     const bool pair = b + 1 < blocks;
     std::future<void> odd;

@@ -43,29 +43,41 @@ class RatioReporter : public benchmark::ConsoleReporter {
 
   void Finalize() override {
     ConsoleReporter::Finalize();
+    // The plant's baseline by CPU time (one thread); the serial post-processing by wall time
+    // (the engine's runs on two threads).
+    table("plant:0", "plant:1", "baseline (830f2a4) vs engine, fastest repetition, CPU time [wall]",
+          false);
+    table("lanes:1", "lanes:2", "serial (lanes:1) vs two lanes, fastest repetition, wall [CPU]",
+          true);
+  }
+
+ private:
+  void table(const std::string& base_tag, const std::string& engine_tag, const char* title,
+             bool by_wall) const {
     bool header = false;
     for (const auto& [key, engine] : best_) {
-      const auto at = key.find("plant:1");
+      const auto at = key.find(engine_tag);
       if (at == std::string::npos) continue;
       std::string base_key = key;
-      base_key.replace(at, 7, "plant:0");
+      base_key.replace(at, engine_tag.size(), base_tag);
       const auto base = best_.find(base_key);
       if (base == best_.end()) continue;
       if (!header) {
-        std::printf("\nbaseline (830f2a4) vs engine, fastest repetition, CPU time [wall]\n");
+        std::printf("\n%s\n", title);
         std::printf("%-46s %20s %20s %7s\n", "benchmark", "baseline", "engine", "ratio");
         header = true;
       }
       std::string name = key;
-      name.erase(at, 8);  // "plant:1/" or "plant:1"
+      name.erase(at, engine_tag.size() + 1);  // "tag/" or "tag"
       if (!name.empty() && name.back() == '/') name.pop_back();
-      std::printf("%-46s %8.3f [%7.3f] %-2s %8.3f [%7.3f] %-2s %6.2fx\n", name.c_str(),
-                  base->second.cpu, base->second.real, base->second.unit, engine.cpu, engine.real,
-                  engine.unit, base->second.cpu / engine.cpu);
+      const Best& b = base->second;
+      const double b1 = by_wall ? b.real : b.cpu, b2 = by_wall ? b.cpu : b.real;
+      const double e1 = by_wall ? engine.real : engine.cpu, e2 = by_wall ? engine.cpu : engine.real;
+      std::printf("%-46s %8.3f [%7.3f] %-2s %8.3f [%7.3f] %-2s %6.2fx\n", name.c_str(), b1, b2,
+                  b.unit, e1, e2, engine.unit, b1 / e1);
     }
   }
 
- private:
   struct Best {
     double cpu = 1e300;
     double real = 1e300;
@@ -75,10 +87,11 @@ class RatioReporter : public benchmark::ConsoleReporter {
   std::map<std::string, Best> best_;
 };
 
-/// main() of a comparing benchmark: defaults to 5 interleaved repetitions (overridable on the
-/// command line) and prints the load average around the run and the ratio table.
-inline int run_main(int argc, char** argv) {
-  static std::string reps = "--benchmark_repetitions=5";
+/// main() of a comparing benchmark: defaults to `repetitions` interleaved repetitions
+/// (overridable on the command line) and prints the load average around the run and the ratio
+/// tables.
+inline int run_main(int argc, char** argv, int repetitions = 5) {
+  static std::string reps = "--benchmark_repetitions=" + std::to_string(repetitions);
   static std::string interleave = "--benchmark_enable_random_interleaving=true";
   bool has_reps = false;
   for (int i = 1; i < argc; ++i) {
@@ -88,7 +101,7 @@ inline int run_main(int argc, char** argv) {
   args.push_back(argv[0]);
   if (!has_reps) {
     args.push_back(reps.data());
-    args.push_back(interleave.data());
+    if (repetitions > 1) args.push_back(interleave.data());
   }
   for (int i = 1; i < argc; ++i) args.push_back(argv[i]);
   int n = static_cast<int>(args.size());
