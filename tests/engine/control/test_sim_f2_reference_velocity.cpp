@@ -74,17 +74,28 @@ TEST(F2ReferenceVelocityInSimulator, OilColumnHoldsTheTableWhereTheForceVanishes
 // At rest (v_hat = 0) with a reference velocity v_ref, the spool demand differs by exactly
 // -F2(v_ref)/F1 = beta Aw^2 v_ref (1/V1 + 1/V2) / F1; the TVC's own velocity term is unaffected
 // (no TVC here).
-TEST(F2ReferenceVelocity, ReferenceVelocityEntersF2Exactly) {
-  const plant::PlantParams pp;
-  const FlParams fl = testing::true_fl(pp);
+/// The improved FL law without TVC at rest, mid-stroke, both chambers at 14 MPa, asked for
+/// dp_des = 1e5 N/s while the reference moves at 0.3 m/s.
+struct AtRest {
+  FlParams fl = testing::true_fl(plant::PlantParams{});
   FlTvcOptions o;
-  o.tvc_enabled = false;
-  o.variant = Variant::kImproved;
   io::Measurements m;
-  m.p1_pa = m.p2_pa = 14e6;
   Setpoint sp;
-  sp.v_ref_m_s = 0.3;
-  sp.dp_des_n_s = 1e5;
+  AtRest() {
+    o.tvc_enabled = false;
+    o.variant = Variant::kImproved;
+    m.p1_pa = m.p2_pa = 14e6;
+    sp.v_ref_m_s = 0.3;
+    sp.dp_des_n_s = 1e5;
+  }
+};
+
+TEST(F2ReferenceVelocity, ReferenceVelocityEntersF2Exactly) {
+  AtRest r;
+  const FlParams& fl = r.fl;
+  FlTvcOptions& o = r.o;
+  const io::Measurements& m = r.m;
+  const Setpoint& sp = r.sp;
   FlTvcController estimate(fl, o);
   o.f2_reference_velocity = true;
   FlTvcController reference(fl, o);
@@ -100,20 +111,13 @@ TEST(F2ReferenceVelocity, ReferenceVelocityEntersF2Exactly) {
 // The demand computed now acts from the next step on, so F2 takes the reference velocity one
 // step ahead: with a reference acceleration the demand is exactly the one of v_ref + dt a_ref.
 TEST(F2ReferenceVelocity, ReferenceVelocityIsTakenOneStepAhead) {
-  const plant::PlantParams pp;
-  const FlParams fl = testing::true_fl(pp);
-  FlTvcOptions o;
-  o.tvc_enabled = false;
-  o.variant = Variant::kImproved;
-  o.f2_reference_velocity = true;
-  io::Measurements m;
-  m.p1_pa = m.p2_pa = 14e6;
-  Setpoint sp;
-  sp.v_ref_m_s = 0.3;
-  sp.a_ref_m_s2 = 200.0;  // 0.02 m/s in one step: far above the 1e-15 the demand is compared to
-  sp.dp_des_n_s = 1e5;
+  AtRest r;
+  const FlParams& fl = r.fl;
+  const FlTvcOptions& o = r.o;
+  r.o.f2_reference_velocity = true;
+  r.sp.a_ref_m_s2 = 200.0;  // 0.02 m/s in one step: far above the 1e-15 the demand is compared to
   FlTvcController c(fl, o);
-  (void)c.update(m, 0.0, sp);
+  (void)c.update(r.m, 0.0, r.sp);
   const FlTerms ahead = fl_terms(fl, true, 0.0, 0.3 + o.dt_s * 200.0, 14e6, 14e6);
   const FlTerms now = fl_terms(fl, true, 0.0, 0.3, 14e6, 14e6);
   EXPECT_NEAR(c.last().y_des_m, fl_spool_demand(fl, ahead, 1e5), 1e-15);
