@@ -316,15 +316,20 @@ TEST(InterlockTrip, FrozenDisplacementSignal) {
   EXPECT_NEAR(job->abort.t_s, 0.3 + 499 * kDt, 1.5 * kDt);
 }
 
+/// Runs `job` on `toy` with both motion sensors (x and a) reading NaN from `after_s` on.
+void run_losing_both_motion_sensors(ToyPlant& toy, Job& job, double after_s) {
+  FaultInjectingPlant::Faults f;
+  f.after_s = after_s;
+  f.nan_x = f.nan_accel = true;
+  FaultInjectingPlant plant(toy, f);
+  run_blocking(plant, job, fast());
+}
+
 TEST(InterlockTrip, BothMotionSensorsLostRampsTheValveToNull) {
   auto job = open_loop(2.0, [](double t) { return 0.5 * std::sin(2 * kPi * 2.0 * t); });
   job->prepare(kDt, ToyPlant::kEndStop);
   ToyPlant toy;
-  FaultInjectingPlant::Faults f;
-  f.after_s = 0.3;
-  f.nan_x = f.nan_accel = true;
-  FaultInjectingPlant plant(toy, f);
-  run_blocking(plant, *job, fast());
+  run_losing_both_motion_sensors(toy, *job, 0.3);
   expect_safe_stop(toy, *job, TripReason::kSensor, "x and a lost", /*centred=*/false);
   EXPECT_EQ(job->abort.mode, StopMode::kNull);
   const double ramp_cycles = job->stop.sensor_null_ramp_s / kDt;
@@ -342,11 +347,7 @@ TEST(InterlockTrip, ANullStopRampsFromWhereTheSpoolIsNotFromATransientCommand) {
   job->prepare(kDt, ToyPlant::kEndStop);
   job->stop_model.spool_time_constant_s = ToyPlant::kTau;
   ToyPlant toy;
-  FaultInjectingPlant::Faults f;
-  f.after_s = 0.3;
-  f.nan_x = f.nan_accel = true;
-  FaultInjectingPlant plant(toy, f);
-  run_blocking(plant, *job, fast());
+  run_losing_both_motion_sensors(toy, *job, 0.3);
   // What the specimen felt (the toy's undamped oil column rings on after the valve is at null,
   // so "at rest" is not asked here): from 1.5 V the stop hit 23 m/s^2.
   EXPECT_EQ(job->abort.trip.reason, TripReason::kSensor);
